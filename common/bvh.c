@@ -1,8 +1,51 @@
 /* bvh.c - node storage, the building blocks builders share, and traversal. */
+/* madvise and MADV_HUGEPAGE (see bvh_alloc_large); the rest is C99 and POSIX. */
+#define _DEFAULT_SOURCE
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include "bvh.h"
+
+/* Every first write to a 4 KB page costs a page fault, ~12 us each on the benchmark
+ * machine (a VM; measured), and a build over 1M triangles writes 115 MB: without
+ * huge pages a third of lesson 04's build time went to 28k faults. With 2 MB pages
+ * there are 512 times fewer. Intel Embree does the same for its arena
+ * (madvise(MADV_HUGEPAGE), seen with strace). Smaller blocks are aligned to a cache
+ * line only, and come from memory malloc has already mapped. */
+#define HUGE_PAGE ((size_t)2 << 20)
+#define HUGE_MIN ((size_t)32 << 20)
+void *bvh_alloc_large(size_t bytes)
+{
+    void *p = NULL;
+    if (bytes >= HUGE_MIN) {
+        if (posix_memalign(&p, HUGE_PAGE, bytes) != 0) return NULL;
+#ifdef MADV_HUGEPAGE
+        madvise(p, bytes, MADV_HUGEPAGE);    /* a hint: if refused, 4 KB pages */
+#endif
+        return p;
+    }
+    return posix_memalign(&p, 64, bytes) == 0 ? p : NULL;
+}
+
+int bvh_alloc(bvh *b, uint32_t n)
+{
+    memset(b, 0, sizeof *b);
+    /* A binary tree with at most one triangle per leaf has at most 2N-1 nodes. */
+    b->nodes_cap = n > 0 ? 2 * n - 1 : 1;
+    /* Left children have odd indices (the root is 0; pairs are taken two at a time
+     * after it). Starting the array 32 bytes into a cache line puts every sibling
+     * pair, which traversal always reads together, into one 64-byte line: one miss
+     * instead of two for a pair that straddles lines. */
+    bvh_node *raw = bvh_alloc_large(((size_t)b->nodes_cap + 1) * sizeof *raw);
+    b->nodes = raw ? raw + 1 : NULL;
+    b->tri_idx = bvh_alloc_large((size_t)(n > 0 ? n : 1) * sizeof *b->tri_idx);
+    if (!b->nodes || !b->tri_idx) {
+        bvh_free(b);
+        return -1;
+    }
+    return 0;
+}
 
 int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
 {
@@ -13,12 +56,7 @@ int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
         return -1;
     }
     uint32_t n = m->count;
-    /* A binary tree with at most one triangle per leaf has at most 2N-1 nodes. */
-    b->nodes_cap = n > 0 ? 2 * n - 1 : 1;
-    b->nodes = malloc((size_t)b->nodes_cap * sizeof *b->nodes);
-    b->tri_idx = malloc((size_t)(n > 0 ? n : 1) * sizeof *b->tri_idx);
-    if (!b->nodes || !b->tri_idx) {
-        bvh_free(b);
+    if (bvh_alloc(b, n) != 0) {
         snprintf(err, errlen, "out of memory for a BVH over %u triangles", n);
         return -1;
     }
@@ -34,7 +72,8 @@ int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
 
 void bvh_free(bvh *b)
 {
-    free(b->nodes);
+    if (b->nodes) free(b->nodes - 1);      /* see bvh_alloc */
+    free(b->tris);
     free(b->tri_idx);
     memset(b, 0, sizeof *b);
 }
@@ -97,9 +136,16 @@ static uint32_t subtree_depth(const bvh *b)
     return depth;
 }
 
-void bvh_finish(bvh *b)
+void bvh_finish(bvh *b, const mesh *m)
 {
     b->depth = subtree_depth(b);
+    /* Triangles in leaf order: random rays spent most of a triangle test waiting for
+     * m->tris[tri_idx[i]], a load from anywhere in the mesh; in order, a leaf's
+     * triangles share cache lines and the prefetcher sees them coming. */
+    free(b->tris);
+    b->tris = bvh_alloc_large((size_t)(b->tri_count > 0 ? b->tri_count : 1) * sizeof *b->tris);
+    if (b->tris)
+        for (uint32_t i = 0; i < b->tri_count; i++) b->tris[i] = m->tris[b->tri_idx[i]];
 }
 
 /* Nearest-child-first traversal. With one child pushed per interior node on the
@@ -110,13 +156,22 @@ static inline int visit_leaf(const bvh *b, const mesh *m, const bvh_node *n, con
                              tri_test test, hit *h, trav_stats *stats)
 {
     int found = 0;
-    for (uint32_t i = 0; i < n->tri_count; i++) {
-        uint32_t p = b->tri_idx[n->left_first + i];
-        found |= tri_intersect(test, r, &m->tris[p], p, h);
+    uint32_t first = n->left_first, count = n->tri_count;
+    const tri *tris = b->tris ? b->tris + first : NULL;
+    for (uint32_t i = 0; i < count; i++) {
+        uint32_t p = b->tri_idx[first + i];
+        found |= tri_intersect(test, r, tris ? &tris[i] : &m->tris[p], p, h);
     }
-    if (stats) stats->tris_tested += n->tri_count;
+    if (stats) stats->tris_tested += count;
     return found;
 }
+
+/* A hint to start loading a cache line (gcc and clang); elsewhere nothing. */
+#if defined(__GNUC__)
+#define PREFETCH(p) __builtin_prefetch(p)
+#else
+#define PREFETCH(p) ((void)(p))
+#endif
 
 typedef struct { uint32_t node; float entry; } stack_entry;
 
@@ -129,29 +184,37 @@ static int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hi
         stack = malloc(((size_t)b->depth + 1) * sizeof *stack);
         if (!stack) { fprintf(stderr, "out of memory for a traversal stack\n"); abort(); }
     }
+    const bvh_node *nodes = b->nodes;
+    float tmax = h->t;          /* h->t, kept in a register; reread after each leaf */
     uint32_t sp = 0;
     int found = 0;
     uint64_t visited = 1;
-    const bvh_node *n = &b->nodes[0];
+    const bvh_node *n = &nodes[0];
     /* The empty mesh's root has the empty box, which every ray misses. */
-    if (ray_box_entry(r, n->bmin, n->bmax, h->t) == INFINITY) goto done;
+    if (ray_box_entry(r, n->bmin, n->bmax, tmax) == INFINITY) goto done;
     for (;;) {
         if (n->tri_count > 0) {
             found |= visit_leaf(b, m, n, r, test, h, stats);
+            tmax = h->t;
             if (any && found) break;
         } else {
-            /* Visit the nearer child first; the farther one waits on the stack. */
-            const bvh_node *c1 = &b->nodes[n->left_first], *c2 = c1 + 1;
-            float d1 = ray_box_entry(r, c1->bmin, c1->bmax, h->t);
-            float d2 = ray_box_entry(r, c2->bmin, c2->bmax, h->t);
+            /* Visit the nearer child first; the farther one waits on the stack. Both
+             * children lie in one cache line (bvh_alloc); while their boxes are
+             * tested, the lines they lead to are already asked for. */
+            uint32_t left = n->left_first;
+            PREFETCH(&nodes[nodes[left].left_first]);
+            PREFETCH(&nodes[nodes[left + 1].left_first]);
+            float d1 = ray_box_entry(r, nodes[left].bmin, nodes[left].bmax, tmax);
+            float d2 = ray_box_entry(r, nodes[left + 1].bmin, nodes[left + 1].bmax, tmax);
             visited += 2;
-            if (d1 > d2) { float d = d1; d1 = d2; d2 = d; const bvh_node *c = c1; c1 = c2; c2 = c; }
+            uint32_t c1 = left, c2 = left + 1;
+            if (d1 > d2) { float d = d1; d1 = d2; d2 = d; c1 = left + 1; c2 = left; }
             if (d1 != INFINITY) {
                 if (d2 != INFINITY) {
-                    stack[sp].node = (uint32_t)(c2 - b->nodes);
+                    stack[sp].node = c2;
                     stack[sp++].entry = d2;
                 }
-                n = c1;
+                n = &nodes[c1];
                 continue;
             }
         }
@@ -160,9 +223,9 @@ static int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hi
         for (;;) {
             if (sp == 0) goto done;
             sp--;
-            if (stack[sp].entry <= h->t * SLAB_TMAX_PAD) break;
+            if (stack[sp].entry <= tmax * SLAB_TMAX_PAD) break;
         }
-        n = &b->nodes[stack[sp].node];
+        n = &nodes[stack[sp].node];
     }
 done:
     if (stats) stats->nodes_visited += visited;

@@ -5,7 +5,8 @@
  *   leaf     (tri_count >  0): triangles tri_idx[left_first .. left_first + tri_count - 1].
  * The root is node 0, and children are always allocated after their parent, so a
  * parent's index is smaller than its children's (lesson 05's refit relies on it).
- * Builders partition tri_idx in place; the mesh itself is never reordered. */
+ * Builders partition tri_idx in place; the mesh itself is never reordered, but
+ * bvh_finish keeps a copy of its triangles in leaf order for traversal. */
 #ifndef PBVH_BVH_H
 #define PBVH_BVH_H
 
@@ -25,6 +26,10 @@ typedef struct {
     uint32_t *tri_idx;
     uint32_t tri_count;
     uint32_t depth;          /* levels below the root; set by bvh_finish */
+    /* The mesh's triangles copied in tri_idx order by bvh_finish, so that a leaf's
+     * triangles lie side by side in memory: tris[i] is m->tris[tri_idx[i]].
+     * Traversal reads these when present (NULL: through tri_idx). */
+    tri *tris;
 } bvh;
 
 /* Per-ray counters, summed by the caller. NULL means "don't count". */
@@ -36,7 +41,15 @@ typedef struct { float c_trav, c_isect; } sah_params;
 
 /* --- Building blocks for builders --------------------------------------- */
 
-/* Allocate room for the worst case (2N-1 nodes), fill tri_idx with 0..N-1 and make
+/* Room for a tree over n triangles, contents undefined: nodes for the worst case
+ * (2N-1), every sibling pair in one cache line, and tri_idx. Returns -1 when out of
+ * memory. bvh_free releases it. */
+int bvh_alloc(bvh *b, uint32_t n);
+/* A block for a build's big arrays: cache-line aligned, and on 2 MB (huge) pages
+ * from 32 MB up. Released with free(). NULL when out of memory. */
+void *bvh_alloc_large(size_t bytes);
+
+/* bvh_alloc, then fill tri_idx with 0..N-1 and make
  * node 0 a leaf over all triangles with its bounds. An empty mesh gives an empty
  * root leaf. Refuses (returns -1, message in err) a mesh with NaN or inf. */
 int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen);
@@ -50,8 +63,10 @@ uint32_t bvh_split_node(bvh *b, const mesh *m, uint32_t node, uint32_t left_coun
 /* The same, for a builder that already knows the children's boxes (a sweep or the
  * bins computed them): no second pass over the triangles. */
 uint32_t bvh_split_node_boxes(bvh *b, uint32_t node, uint32_t left_count, aabb left_box, aabb right_box);
-/* Compute depth. Call when the build is done. */
-void bvh_finish(bvh *b);
+/* Call when the build is done: compute depth and copy the triangles into leaf order
+ * (bvh.tris). A mesh whose vertices change afterwards needs bvh_finish again.
+ * Without memory for the copy, traversal goes through tri_idx. */
+void bvh_finish(bvh *b, const mesh *m);
 
 static inline aabb node_box(const bvh_node *n)
 {
@@ -76,14 +91,14 @@ int bvh_occluded(const bvh *b, const mesh *m, const ray *r, tri_test test, float
 
 /* Structural check: every triangle referenced exactly once, every node's box contains
  * its children's boxes and its triangles, child indices and counts in range, no
- * node reachable twice. Returns 0, or -1 with the first problem in err. */
+ * node reachable twice, the leaf-order copy (when made) equal to the mesh. Returns 0, or -1 with the first problem in err. */
 int bvh_validate(const bvh *b, const mesh *m, char *err, size_t errlen);
 
 typedef struct {
     uint32_t nodes, leaves, depth;
     uint32_t max_leaf;           /* largest leaf */
     double sah;                  /* whole-tree SAH cost, see bvh_sah_cost */
-    uint64_t memory_bytes;       /* nodes in use + index array */
+    uint64_t memory_bytes;       /* nodes in use + index array + leaf-order triangles */
     /* leaf_hist[i]: leaves holding i triangles for i < 16; the last bin counts
      * leaves of 16 or more. */
     uint32_t leaf_hist[17];

@@ -52,6 +52,8 @@ int bvh_validate(const bvh *b, const mesh *m, char *err, size_t errlen)
                 tris_seen++;
                 if (!aabb_contains(box, tri_bounds(&m->tris[t])))
                     FAIL("leaf %u does not contain triangle %u", i, t);
+                if (b->tris && memcmp(&b->tris[n->left_first + k], &m->tris[t], sizeof(tri)) != 0)
+                    FAIL("leaf %u: the leaf-order copy of triangle %u differs from the mesh (call bvh_finish again)", i, t);
             }
         } else {
             uint32_t l = n->left_first;
@@ -111,6 +113,7 @@ bvh_metrics bvh_compute_metrics(const bvh *b, sah_params p)
     mt.nodes = b->nodes_used;
     mt.depth = b->depth;
     mt.memory_bytes = (uint64_t)b->nodes_used * sizeof(bvh_node) + (uint64_t)b->tri_count * sizeof(uint32_t);
+    if (b->tris) mt.memory_bytes += (uint64_t)b->tri_count * sizeof(tri);
     if (b->tri_count == 0) { mt.leaves = 1; mt.leaf_hist[0] = 1; return mt; }
     mt.sah = sah_sum(b, p, &mt);
     return mt;

@@ -115,7 +115,7 @@ static void build_once(void *ctx)
     if (j->failed) return;
     bvh_free(&j->tree);
     if (j->v->build(&j->tree, j->m, j->v->opts, j->err, sizeof j->err) != 0) { j->failed = 1; return; }
-    bvh_finish(&j->tree);
+    bvh_finish(&j->tree, j->m);
 }
 
 typedef struct { const bvh *b; const mesh *m; const camera *c; frame *f; } render_job;

@@ -968,7 +968,7 @@ int stiff_build_checked(const stiff_input *in, const stiff_builder *B, bvh *b, c
         return 1;
     }
     if (rc != 0) { snprintf(msg, len, "%s refused %s: %s", B->name, in->label, err); return -1; }
-    bvh_finish(b);
+    bvh_finish(b, &in->m);
     if (bvh_validate(b, &in->m, err, sizeof err) != 0) {
         snprintf(msg, len, "%s on %s: invalid tree: %s", B->name, in->label, err);
         bvh_free(b);

@@ -20,7 +20,7 @@ static void check_builder(const median_options *o, const char *spec)
     scene s; bvh b; char err[512];
     ck_assert_msg(scene_load(spec, &s, err, sizeof err) == 0, "%s", err);
     ck_assert_msg(build_median(&b, &s.mesh, o, err, sizeof err) == 0, "%s", err);
-    bvh_finish(&b);
+    bvh_finish(&b, &s.mesh);
     ck_assert_msg(bvh_validate(&b, &s.mesh, err, sizeof err) == 0, "%s: %s", spec, err);
     bvh_metrics mt = bvh_compute_metrics(&b, SAH_DEFAULT);
     /* Leaves never exceed the bound, whatever the scene (identical triangles too). */
@@ -42,7 +42,7 @@ START_TEST(test_median_is_balanced)
     scene s; bvh b; char err[512];
     ck_assert_int_eq(scene_load("random:4096:9", &s, err, sizeof err), 0);
     ck_assert_int_eq(build_median(&b, &s.mesh, &median, err, sizeof err), 0);
-    bvh_finish(&b);
+    bvh_finish(&b, &s.mesh);
     ck_assert_uint_eq(b.depth, 10);               /* 4096 / 2^10 = 4 per leaf */
     ck_assert_uint_eq(b.nodes_used, 2 * 1024 - 1);
     bvh_free(&b);
@@ -57,7 +57,7 @@ START_TEST(test_identical_triangles_still_split)
     scene s; bvh b; char err[512];
     ck_assert_int_eq(scene_load("identical:64", &s, err, sizeof err), 0);
     ck_assert_int_eq(build_median(&b, &s.mesh, &midpoint, err, sizeof err), 0);
-    bvh_finish(&b);
+    bvh_finish(&b, &s.mesh);
     ck_assert_uint_eq(b.depth, 4);
     ck_assert_uint_eq(bvh_compute_metrics(&b, SAH_DEFAULT).max_leaf, 4);
     bvh_free(&b);

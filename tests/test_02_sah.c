@@ -27,7 +27,7 @@ static void build(bvh *b, const mesh *m, const sweep_options *o)
 {
     char err[512];
     ck_assert_msg(build_sweep(b, m, o, err, sizeof err) == 0, "%s", err);
-    bvh_finish(b);
+    bvh_finish(b, m);
 }
 
 static int same_tree(const bvh *a, const bvh *b)
@@ -221,7 +221,7 @@ START_TEST(test_beats_median_on_sah)
         load(specs[k], &s);
         build(&a, &s.mesh, &sweep);
         ck_assert_int_eq(build_median(&b, &s.mesh, &med, err, sizeof err), 0);
-        bvh_finish(&b);
+        bvh_finish(&b, &s.mesh);
         ck_assert_msg(bvh_sah_cost(&a, SAH_DEFAULT) < bvh_sah_cost(&b, SAH_DEFAULT), "%s", specs[k]);
         bvh_free(&a); bvh_free(&b);
         scene_free(&s);

@@ -97,7 +97,7 @@ static void build(bvh *b, const mesh *m, sah_params p, leaf_rule stop, const voi
     char err[512];
     sweep_options o = { p, 0, stop, ctx };
     ck_assert_msg(build_sweep(b, m, &o, err, sizeof err) == 0, "%s", err);
-    bvh_finish(b);
+    bvh_finish(b, m);
     ck_assert_msg(bvh_validate(b, m, err, sizeof err) == 0, "%s", err);
 }
 

@@ -321,7 +321,7 @@ static void check_tree(const mesh *m, const char *what, int k, int threads)
     char err[256];
     binned_options o = { SAH_DEFAULT, k, threads };
     ck_assert_msg(build_binned(&b, m, &o, err, sizeof err) == 0, "%s: %s", what, err);
-    bvh_finish(&b);
+    bvh_finish(&b, m);
     ck_assert_msg(bvh_validate(&b, m, err, sizeof err) == 0, "%s K=%d: %s", what, k, err);
     unsigned long dw = bvh_differ_from_brute(&b, m, TRI_WATERTIGHT, 600, 5);
     unsigned long dm = bvh_differ_from_brute(&b, m, TRI_MOLLER, 200, 6);
@@ -392,7 +392,7 @@ START_TEST(test_threads_same_tree)
                           "%s: %d threads, tri_idx differs", specs[s], t);
             bvh_free(&many);
         }
-        bvh_finish(&one);
+        bvh_finish(&one, &sc.mesh);
         ck_assert_msg(bvh_validate(&one, &sc.mesh, err, sizeof err) == 0, "%s", err);
         bvh_free(&one);
         scene_free(&sc);

@@ -2,7 +2,9 @@
  * on trees built by hand so that no lesson's builder is involved. */
 #include <math.h>
 #include <string.h>
+#include <stdint.h>
 #include "common/bvh.h"
+#include "common/rng.h"
 #include "common/scene.h"
 #include "test_common.h"
 
@@ -24,7 +26,7 @@ static void hand_tree(bvh *b, const mesh *m)
     char err[256];
     ck_assert_int_eq(bvh_init(b, m, err, sizeof err), 0);
     bvh_split_node(b, m, 0, 2);
-    bvh_finish(b);
+    bvh_finish(b, m);
 }
 
 START_TEST(test_node_is_32_bytes)
@@ -77,7 +79,50 @@ START_TEST(test_validate_catches_corruption)
     /* A leaf range past the end of the index array. */
     b.nodes[2].tri_count = 3;
     ck_assert_int_eq(bvh_validate(&b, &m, err, sizeof err), -1);
+    b.nodes[2].tri_count = 2;
+    /* A mesh changed after bvh_finish (here two vertices swapped, so the boxes still
+     * hold): the leaf-order copy is stale. */
+    ck_assert_int_eq(bvh_validate(&b, &m, err, sizeof err), 0);
+    vec3 v = m.tris[3].v0; m.tris[3].v0 = m.tris[3].v1; m.tris[3].v1 = v;
+    ck_assert_int_eq(bvh_validate(&b, &m, err, sizeof err), -1);
+    ck_assert_ptr_nonnull(strstr(err, "bvh_finish"));
     bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
+/* bvh_finish lays the triangles out in leaf order, and sibling pairs share a cache
+ * line; traversal answers the same with the copy as through tri_idx. */
+START_TEST(test_finish_leaf_order_and_pairs)
+{
+    scene s; bvh b; char err[256];
+    ck_assert_msg(scene_load("random:3000:5", &s, err, sizeof err) == 0, "%s", err);
+    const mesh *m = &s.mesh;
+    ck_assert_int_eq(bvh_init(&b, m, err, sizeof err), 0);
+    for (uint32_t i = 0; i < b.nodes_used; i++)
+        if (b.nodes[i].tri_count > 4) bvh_split_node(&b, m, i, b.nodes[i].tri_count / 2);
+    bvh_finish(&b, m);
+    ck_assert_ptr_nonnull(b.tris);
+    for (uint32_t i = 0; i < b.tri_count; i++)
+        ck_assert(memcmp(&b.tris[i], &m->tris[b.tri_idx[i]], sizeof(tri)) == 0);
+    for (uint32_t i = 1; i < b.nodes_used; i += 2)
+        ck_assert_uint_eq(((uintptr_t)&b.nodes[i]) % 64, 0);
+    tri *copy = b.tris;
+    rng g = rng_seed(17);
+    aabb box = mesh_bounds(m);
+    for (int k = 0; k < 2000; k++) {
+        vec3 o = v3(rng_range(&g, box.min.x, box.max.x), rng_range(&g, box.min.y, box.max.y), rng_range(&g, box.min.z, box.max.z));
+        vec3 d = v3(rng_range(&g, -1, 1), rng_range(&g, -1, 1), rng_range(&g, -1, 1));
+        ray r = ray_make(o, d);
+        hit with = hit_none(INFINITY), without = hit_none(INFINITY);
+        bvh_intersect(&b, m, &r, TRI_WATERTIGHT, &with, NULL);
+        b.tris = NULL;
+        bvh_intersect(&b, m, &r, TRI_WATERTIGHT, &without, NULL);
+        b.tris = copy;
+        ck_assert_uint_eq(with.prim, without.prim);
+        ck_assert(with.t == without.t);
+    }
+    bvh_free(&b);
+    scene_free(&s);
 }
 END_TEST
 
@@ -99,7 +144,7 @@ START_TEST(test_empty_mesh_tree)
     mesh m; bvh b; char err[256];
     ck_assert_int_eq(mesh_alloc(&m, 0), 0);
     ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
-    bvh_finish(&b);
+    bvh_finish(&b, &m);
     ck_assert_int_eq(bvh_validate(&b, &m, err, sizeof err), 0);
     ray r = ray_make(v3(0, 0, -1), v3(0, 0, 1));
     hit h = hit_none(INFINITY);
@@ -149,7 +194,7 @@ START_TEST(test_deep_chain_traversal)
     ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
     uint32_t node = 0;
     for (uint32_t i = 0; i + 1 < n; i++) node = bvh_split_node(&b, &m, node, b.nodes[node].tri_count - 1);
-    bvh_finish(&b);
+    bvh_finish(&b, &m);
     ck_assert_uint_eq(b.depth, n - 1);
     ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
     ck_assert_uint_eq(bvh_differ_from_brute(&b, &m, TRI_WATERTIGHT, 200, 7), 0);
@@ -165,7 +210,7 @@ START_TEST(test_hand_tree_matches_brute)
     /* Split every node in index order until leaves hold 8: a poor but valid tree. */
     for (uint32_t i = 0; i < b.nodes_used; i++)
         if (b.nodes[i].tri_count > 8) bvh_split_node(&b, &m, i, b.nodes[i].tri_count / 2);
-    bvh_finish(&b);
+    bvh_finish(&b, &m);
     ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
     ck_assert_uint_eq(bvh_differ_from_brute(&b, &m, TRI_WATERTIGHT, 2000, 11), 0);
     ck_assert_uint_eq(bvh_differ_from_brute(&b, &m, TRI_MOLLER, 2000, 12), 0);
@@ -179,6 +224,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_node_is_32_bytes);
     tcase_add_test(tc, test_hand_tree_valid_and_metrics);
     tcase_add_test(tc, test_validate_catches_corruption);
+    tcase_add_test(tc, test_finish_leaf_order_and_pairs);
     tcase_add_test(tc, test_init_refuses_nan);
     tcase_add_test(tc, test_empty_mesh_tree);
     tcase_add_test(tc, test_traversal_counts_and_order);

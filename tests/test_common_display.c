@@ -106,7 +106,7 @@ static void corner_tree(bvh *b, const mesh *m)
     uint32_t left = bvh_split_node(b, m, 0, 4);         /* x < 0 | x > 0 */
     bvh_split_node(b, m, left, 2);                       /* and by y */
     bvh_split_node(b, m, left + 1, 2);
-    bvh_finish(b);
+    bvh_finish(b, m);
     ck_assert_msg(bvh_validate(b, m, err, sizeof err) == 0, "%s", err);
     ck_assert_uint_eq(b->depth, 2);
 }
@@ -164,7 +164,7 @@ START_TEST(test_box_overlay_counts_and_lines_up)
     mesh e; bvh eb; char err[256];
     ck_assert_int_eq(mesh_alloc(&e, 0), 0);
     ck_assert_int_eq(bvh_init(&eb, &e, err, sizeof err), 0);
-    bvh_finish(&eb);
+    bvh_finish(&eb, &e);
     f.tree = &eb;
     ck_assert_int_eq(display_draw(d, &f), 0);
     bvh_free(&eb); mesh_free(&e);
@@ -210,7 +210,7 @@ START_TEST(test_raster_agrees_with_ray_tracer)
     ck_assert_msg(scene_load(raster_scenes[_i], &s, err, sizeof err) == 0, "%s", err);
     ck_assert_int_eq(bvh_init(&b, &s.mesh, err, sizeof err), 0);
     split_down(&b, &s.mesh, 0);
-    bvh_finish(&b);
+    bvh_finish(&b, &s.mesh);
     ck_assert_msg(bvh_validate(&b, &s.mesh, err, sizeof err) == 0, "%s", err);
     camera c = s.has_camera ? s.cam : camera_frame(mesh_bounds(&s.mesh));
     ck_assert_int_eq(frame_alloc(&f, w, h), 0);

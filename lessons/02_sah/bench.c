@@ -37,7 +37,7 @@ static void run_build(void *ctx)
     if (t->failed || t->ntrees == MAX_RUNS) { t->failed = 1; return; }
     bvh *b = &t->trees[t->ntrees];
     if (t->build(b, t->m, t->opts, t->err, sizeof t->err) != 0) { t->failed = 1; return; }
-    bvh_finish(b);
+    bvh_finish(b, t->m);
     t->ntrees++;
 }
 

@@ -16,7 +16,7 @@
  * Timings are the median of REPS runs after a warm-up (the clock of harness.h); every
  * timed tree is checked with bvh_validate. Without Embree (libembree-dev, built with
  * -DHAVE_EMBREE) the Embree columns say so and the rest still runs.
- * Run:     make bench   (Embree: make bench EMBREE_CFLAGS=-DHAVE_EMBREE EMBREE_LIBS=-lembree3
+ * Run:     make bench, or build/bench_04_binning SCENE... for other scenes (Embree: make bench EMBREE_CFLAGS=-DHAVE_EMBREE EMBREE_LIBS=-lembree3
  *          while Debian's libembree-dev ships no embree3.pc)
  * Slides:  28-32 (binning, its speed). */
 #include <math.h>
@@ -35,8 +35,8 @@
 #endif
 
 #define REPS 7
-static const char *const scenes[] = { "bunny", "armadillo", "elephant", "dragon", "random:1000000" };
-#define NSCENES (int)(sizeof scenes / sizeof scenes[0])
+static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", "dragon", "random:1000000" };
+#define MAX_SCENES 16
 
 /* --- Builds, timed ---------------------------------------------------------- */
 
@@ -86,8 +86,8 @@ static int time_ours(const mesh *m, int threads, build_time *out, bvh *keep)
         bvh b;
         double w0 = now_ms(), c0 = thread_cpu_ms();
         if (build_binned(&b, m, &o, err, sizeof err) != 0) { fprintf(stderr, "build failed: %s\n", err); return -1; }
+        bvh_finish(&b, m);              /* timed: Embree's commit also lays out its leaves */
         double c1 = thread_cpu_ms(), w1 = now_ms();
-        bvh_finish(&b);
         if (bvh_validate(&b, m, err, sizeof err) != 0) { fprintf(stderr, "invalid tree: %s\n", err); rc = -1; }
         if (k == 0) { *keep = b; continue; }
         if (!same_tree(&b, keep)) { fprintf(stderr, "the builds differ\n"); rc = -1; }
@@ -402,40 +402,94 @@ static size_t count_wrong(const mesh *m, const ray_in *rays, size_t n, const hit
 
 /* --- The report ------------------------------------------------------------------ */
 
+/* Node visits and triangle tests per ray, in a separate pass: counting slows the
+ * timed runs. */
+static void per_ray_counts(const bvh *b, const mesh *m, const ray_in *rays, size_t n, double *nodes, double *tris)
+{
+    trav_stats st = { 0, 0 };
+    for (size_t i = 0; i < n; i++) {
+        ray r = ray_make(rays[i].o, rays[i].d);
+        hit h = hit_none(INFINITY);
+        bvh_intersect(b, m, &r, TRI_WATERTIGHT, &h, &st);
+    }
+    *nodes = (double)st.nodes_visited / (double)n;
+    *tris = (double)st.tris_tested / (double)n;
+}
+
+/* Timed traversal rounds: in each, our two tests and Embree's run back to back on
+ * the same rays, so that a slow spell of the shared machine hits all three alike.
+ * Ratios are the median of the per-round ratios. */
+#define TRACE_ROUNDS 5
+typedef struct { double ours_wt, ours_mt, theirs, wt_ratio, mt_ratio; } trace_times;
+
+static double time_ms(void (*fn)(void *), void *ctx)
+{
+    double t0 = now_ms();
+    fn(ctx);
+    return now_ms() - t0;
+}
+
+static trace_times time_traces(our_trace *tw, our_trace *tm, void (*emb)(void *), void *ectx)
+{
+    double w[TRACE_ROUNDS], mo[TRACE_ROUNDS], e[TRACE_ROUNDS], rw[TRACE_ROUNDS], rm[TRACE_ROUNDS];
+    run_our_trace(tw);                               /* warm-up */
+    run_our_trace(tm);
+    if (emb) emb(ectx);
+    for (int k = 0; k < TRACE_ROUNDS; k++) {
+        w[k] = time_ms(run_our_trace, tw);
+        mo[k] = time_ms(run_our_trace, tm);
+        e[k] = emb ? time_ms(emb, ectx) : 0.0;
+        rw[k] = e[k] / w[k];
+        rm[k] = e[k] / mo[k];
+    }
+    trace_times t = { median(w, TRACE_ROUNDS), median(mo, TRACE_ROUNDS), median(e, TRACE_ROUNDS),
+                      median(rw, TRACE_ROUNDS), median(rm, TRACE_ROUNDS) };
+    return t;
+}
+
 static void trace_report(const char *scene, const char *what, const bvh *b, const mesh *m, const ray_in *rays,
                          size_t n, const void *emb, int *fail)
 {
+    double nodes, tris;
+    per_ray_counts(b, m, rays, n, &nodes, &tris);
     hit *ours = malloc(n * sizeof *ours), *moller = malloc(n * sizeof *moller);
     our_trace tw = { b, m, rays, n, TRI_WATERTIGHT, ours }, tm = { b, m, rays, n, TRI_MOLLER, moller };
-    timing w = harness_run(run_our_trace, &tw, 0, 3), mo = harness_run(run_our_trace, &tm, 0, 3);
-    double mw = mrays_per_s((double)n, w.median_ms), mm = mrays_per_s((double)n, mo.median_ms);
 #ifdef HAVE_EMBREE
     hit *theirs = malloc(n * sizeof *theirs);
     embree_trace te = { *(const RTCScene *)emb, rays, n, theirs };
-    timing e = harness_run(run_embree_trace, &te, 0, 3);
-    double me = mrays_per_s((double)n, e.median_ms);
+    trace_times t = time_traces(&tw, &tm, run_embree_trace, &te);
+    double mw = mrays_per_s((double)n, t.ours_wt), mm = mrays_per_s((double)n, t.ours_mt);
+    double me = mrays_per_s((double)n, t.theirs);
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %8.2f %8.2f %8.2f %7.2f %7.2f %8zu %8zu %5zu/%-4zu %5zu/%-4zu %5zu/%-4zu\n", scene, what,
-           n, mw, mm, me, mw / me, mm / me, disagree, checked, wrong[0], graze[0], wrong[1], graze[1], wrong[2],
-           graze[2]);
+    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8.2f %7.2f %7.2f %8zu %8zu %5zu/%-4zu %5zu/%-4zu %5zu/%-4zu\n",
+           scene, what, n, nodes, tris, mw, mm, me, t.wt_ratio, t.mt_ratio, disagree, checked, wrong[0], graze[0],
+           wrong[1], graze[1], wrong[2], graze[2]);
     if (wrong[0] > 0) *fail = 1;
     free(theirs);
 #else
     (void)emb;
+    trace_times t = time_traces(&tw, &tm, NULL, NULL);
+    double mw = mrays_per_s((double)n, t.ours_wt), mm = mrays_per_s((double)n, t.ours_mt);
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, NULL, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %8.2f %8.2f %8s %7s %7s %8zu %8zu %5zu/%-4zu %5zu/%-4zu %10s\n", scene, what, n, mw, mm,
-           "-", "-", "-", disagree, checked, wrong[0], graze[0], wrong[1], graze[1], "-");
+    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8s %7s %7s %8zu %8zu %5zu/%-4zu %5zu/%-4zu %10s\n", scene, what, n,
+           nodes, tris, mw, mm, "-", "-", "-", disagree, checked, wrong[0], graze[0], wrong[1], graze[1], "-");
     if (wrong[0] > 0) *fail = 1;
 #endif
     free(ours);
     free(moller);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     int fail = 0;
+    /* Scenes named on the command line replace the default set. */
+    const char *scenes[MAX_SCENES];
+    int NSCENES = 0;
+    for (int i = 1; i < argc && NSCENES < MAX_SCENES; i++) scenes[NSCENES++] = argv[i];
+    if (NSCENES == 0)
+        for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
 #ifdef HAVE_EMBREE
     RTCDevice dev = rtcNewDevice("threads=1");
     if (!dev) { fprintf(stderr, "rtcNewDevice failed\n"); return 1; }
@@ -448,7 +502,7 @@ int main(void)
            BINS_DEFAULT, REPS);
     printf("%-10s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s\n", "scene", "tris", "ours ms", "Mtri/s",
            "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri");
-    struct { scene s; bvh tree; int ok; } all[NSCENES];
+    struct { scene s; bvh tree; int ok; } all[MAX_SCENES];
     for (int si = 0; si < NSCENES; si++) {
         char err[512];
         all[si].ok = 0;
@@ -495,8 +549,11 @@ int main(void)
            "counted from the build's allocations (nodes 2N-1 x 32 B, tri_idx 4 B, prim_refs %zu B, %zu B of bins),\n"
            "mesh excluded.\n\n", sizeof(prim_ref), sizeof(bin_set));
 
-    printf("traversal, one thread, closest hit (Mrays/s; median of 3 runs):\n");
-    printf("%-10s %-8s %8s %8s %8s %8s %7s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "ours-wt", "ours-mt",
+    printf("traversal, one thread, closest hit (Mrays/s: median of %d rounds after a warm-up; in each round ours\n"
+           "(wt, mt) and Embree's run back to back; wt/emb, mt/emb: the median of the rounds' speed ratios):\n",
+           TRACE_ROUNDS);
+    printf("%-10s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r", "tri/r",
+           "ours-wt", "ours-mt",
            "embree", "wt/emb", "mt/emb", "disagree", "checked", "wt wr/gr", "mt wr/gr", "emb wr/gr");
     for (int si = 0; si < NSCENES; si++) {
         if (!all[si].ok) continue;
@@ -520,7 +577,8 @@ int main(void)
         free(rnd);
         fflush(stdout);
     }
-    printf("wt, mt: our tree with the watertight and the Moller-Trumbore test. disagree: rays where ours (wt) and\n"
+    printf("node/r, tri/r: our nodes visited and triangles tested per ray. wt, mt: our tree with the watertight\n"
+           "and the Moller-Trumbore test. disagree: rays where ours (wt) and\n"
            "%s answers differ (hit or miss, or t beyond 1e-5 relative); checked: every ray where ours (wt or mt)\n"
            "and %s differ, plus a sample of about %d where they agree, each against brute_intersect_double\n"
            "(double precision, all triangles). wr/gr: answers (ours wt, ours mt, Embree's) that are wrong (a hit off\n"

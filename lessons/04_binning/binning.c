@@ -18,13 +18,10 @@
  * - the partition has no data-dependent branch.
  * binning_threads.c builds the same tree on several threads.
  * Lecture: slides 28-32. The driver is main.c, the benchmark bench.c. */
-/* madvise and MADV_HUGEPAGE (see alloc_large); the rest is C99 and POSIX. */
-#define _DEFAULT_SOURCE
 #include <assert.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include "binning.h"
 
 void refs_make(const mesh *m, prim_ref *refs, uint32_t *idx, uint32_t from, uint32_t to, box4 *bounds,
@@ -251,29 +248,6 @@ void binned_build_subtree(binned_build *B, binned_task t, bin_set *bins)
     }
 }
 
-/* The large blocks of a build (nodes, prim_refs): aligned to 2 MB and, where the
- * system has them, marked for transparent huge pages. Every first write to a 4 KB
- * page costs a page fault, ~12 us each on the benchmark machine (a VM; measured), and
- * a build over 1M triangles writes 115 MB: without huge pages a third of its time
- * went to 28k faults. With 2 MB pages there are 512 times fewer. Intel Embree does
- * the same for its arena (madvise(MADV_HUGEPAGE), seen with strace). Smaller blocks
- * come from plain malloc, which serves repeated builds from memory it has already
- * mapped (glibc maps blocks of 32 MB and more afresh on every call). free()
- * releases either. */
-#define HUGE_PAGE ((size_t)2 << 20)
-#define HUGE_MIN ((size_t)32 << 20)
-static void *alloc_large(size_t bytes)
-{
-    void *p = NULL;
-    if (bytes >= HUGE_MIN && posix_memalign(&p, HUGE_PAGE, bytes) == 0) {
-#ifdef MADV_HUGEPAGE
-        madvise(p, bytes, MADV_HUGEPAGE);    /* a hint: if refused, 4 KB pages */
-#endif
-        return p;
-    }
-    return malloc(bytes);
-}
-
 int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errlen)
 {
     const binned_options *o = opts;
@@ -288,12 +262,11 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
         snprintf(err, errlen, "triangle %ld has a NaN or infinite coordinate", bad);
         return -1;
     }
-    /* What bvh_init allocates, without its two passes over the triangles: ours follow. */
-    b->nodes_cap = n > 0 ? 2 * n - 1 : 1;
-    b->nodes = alloc_large((size_t)b->nodes_cap * sizeof *b->nodes);
-    b->tri_idx = alloc_large((size_t)(n > 0 ? n : 1) * sizeof *b->tri_idx);
-    prim_ref *refs = alloc_large((size_t)(n > 0 ? n : 1) * sizeof *refs);
-    if (!b->nodes || !b->tri_idx || !refs) {
+    /* What bvh_init allocates, without its two passes over the triangles: ours follow.
+     * (Blocks of 32 MB and more on huge pages: page faults were a third of the time.) */
+    int got = bvh_alloc(b, n);
+    prim_ref *refs = bvh_alloc_large((size_t)(n > 0 ? n : 1) * sizeof *refs);
+    if (got != 0 || !refs) {
         bvh_free(b);
         free(refs);
         snprintf(err, errlen, "out of memory for a BVH over %u triangles", n);
@@ -332,7 +305,7 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
 
 size_t build_binned_peak_bytes(uint32_t n, int threads)
 {
-    size_t nodes = n > 0 ? 2 * (size_t)n - 1 : 1, tris = n > 0 ? n : 1;
+    size_t nodes = n > 0 ? 2 * (size_t)n : 2, tris = n > 0 ? n : 1;     /* 2N-1, and bvh_alloc's pad */
     if (n < THREADS_MIN_TRIS) threads = 1;
     size_t pool = threads > 1 ? ((size_t)n / SHARE_MIN + 2) * sizeof(binned_task) : 0;
     return nodes * sizeof(bvh_node) + tris * (sizeof(uint32_t) + sizeof(prim_ref)) +
