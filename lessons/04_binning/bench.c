@@ -13,8 +13,10 @@
  *      rays: 1024x1024 primary rays, and 1M random rays (origins in the scene's box,
  *      uniform directions); Mrays/s, the ratio to Embree, and how many answers are
  *      wrong against the double-precision reference (see count_wrong).
- * Timings are the median of REPS runs after a warm-up (the clock of harness.h); every
- * timed tree is checked with bvh_validate. Without Embree (libembree-dev, built with
+ * Timings are medians of REPS rounds after a warm-up (the clock of harness.h), and in
+ * each round ours and Embree's run back to back, so that a slow spell of the shared
+ * machine slows both: ratios are the medians of the rounds' ratios. Every timed tree
+ * is checked with bvh_validate. Without Embree (libembree-dev, built with
  * -DHAVE_EMBREE) the Embree columns say so and the rest still runs.
  * Run:     make bench, or build/bench_04_binning SCENE... for other scenes (Embree: make bench EMBREE_CFLAGS=-DHAVE_EMBREE EMBREE_LIBS=-lembree3
  *          while Debian's libembree-dev ships no embree3.pc)
@@ -62,7 +64,6 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/* Wall-clock and CPU medians of REPS timed runs after one warm-up. */
 typedef struct { double wall, cpu; } build_time;
 
 static int same_tree(const bvh *a, const bvh *b)
@@ -72,32 +73,62 @@ static int same_tree(const bvh *a, const bvh *b)
            memcmp(a->tri_idx, b->tri_idx, a->tri_count * sizeof *a->tri_idx) == 0;
 }
 
-/* Our build, the way an application that rebuilds would run it: build (timed),
- * then check the tree (bvh_validate, and byte for byte the first one) and free it
- * (not timed), so each run reuses the memory of the one before. The warm-up's
- * tree is kept in *keep, bvh_finish'ed. Returns 0, or -1 when a check fails. */
-static int time_ours(const mesh *m, int threads, build_time *out, bvh *keep)
+/* One build of ours, the way an application that rebuilds would run it: build and
+ * bvh_finish (timed: Embree's commit also lays out its leaves), then check the tree
+ * (bvh_validate, and byte for byte *ref when given) and free it (not timed), so each
+ * run reuses the memory of the one before. Without ref, the tree is kept in *keep.
+ * Returns 0, or -1 when the build or a check fails. */
+static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh *ref, bvh *keep)
 {
     binned_options o = { SAH_DEFAULT, BINS_DEFAULT, threads };
-    double wall[REPS], cpu[REPS];
     char err[256];
+    bvh b;
+    double w0 = now_ms(), c0 = thread_cpu_ms();
+    if (build_binned(&b, m, &o, err, sizeof err) != 0) { fprintf(stderr, "build failed: %s\n", err); return -1; }
+    bvh_finish(&b, m);
+    double c1 = thread_cpu_ms(), w1 = now_ms();
+    t->wall = w1 - w0;
+    t->cpu = c1 - c0;
     int rc = 0;
-    for (int k = 0; k <= REPS; k++) {
-        bvh b;
-        double w0 = now_ms(), c0 = thread_cpu_ms();
-        if (build_binned(&b, m, &o, err, sizeof err) != 0) { fprintf(stderr, "build failed: %s\n", err); return -1; }
-        bvh_finish(&b, m);              /* timed: Embree's commit also lays out its leaves */
-        double c1 = thread_cpu_ms(), w1 = now_ms();
-        if (bvh_validate(&b, m, err, sizeof err) != 0) { fprintf(stderr, "invalid tree: %s\n", err); rc = -1; }
-        if (k == 0) { *keep = b; continue; }
-        if (!same_tree(&b, keep)) { fprintf(stderr, "the builds differ\n"); rc = -1; }
-        bvh_free(&b);
-        wall[k - 1] = w1 - w0;
-        cpu[k - 1] = c1 - c0;
-    }
-    out->wall = median(wall, REPS);
-    out->cpu = median(cpu, REPS);
+    if (bvh_validate(&b, m, err, sizeof err) != 0) { fprintf(stderr, "invalid tree: %s\n", err); rc = -1; }
+    if (ref && !same_tree(&b, ref)) { fprintf(stderr, "the builds differ (%d threads)\n", threads); rc = -1; }
+    if (ref) bvh_free(&b);
+    else *keep = b;
     return rc;
+}
+
+/* REPS rounds after a warm-up one; in each, ours on one thread, ours on two and
+ * Embree's commit run back to back, so that a slow spell of the shared machine
+ * touches all three alike. The figures are medians over the rounds, the ratios the
+ * medians of the rounds' ratios. */
+typedef struct { build_time one, two, theirs; double ratio_wall, ratio_cpu, speedup; } build_rounds;
+typedef int (*other_build)(void *ctx, build_time *t);
+
+static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, build_rounds *out)
+{
+    double w1[REPS], c1[REPS], w2[REPS], c2[REPS], we[REPS], ce[REPS], rw[REPS], rc[REPS], sp[REPS];
+    build_time t1, t2, te = { 0, 0 };
+    int bad = build_ours_once(m, 1, &t1, NULL, keep);
+    if (bad) return -1;
+    bad |= build_ours_once(m, 2, &t2, keep, NULL);
+    if (theirs) bad |= theirs(ctx, &te);
+    for (int k = 0; k < REPS && !bad; k++) {
+        bad |= build_ours_once(m, 1, &t1, keep, NULL);
+        bad |= build_ours_once(m, 2, &t2, keep, NULL);
+        if (theirs) bad |= theirs(ctx, &te);
+        w1[k] = t1.wall; c1[k] = t1.cpu; w2[k] = t2.wall; c2[k] = t2.cpu; we[k] = te.wall; ce[k] = te.cpu;
+        rw[k] = theirs ? t1.wall / te.wall : 0.0;
+        rc[k] = theirs ? t1.cpu / te.cpu : 0.0;
+        sp[k] = t1.wall / t2.wall;
+    }
+    if (bad) return -1;
+    out->one.wall = median(w1, REPS); out->one.cpu = median(c1, REPS);
+    out->two.wall = median(w2, REPS); out->two.cpu = median(c2, REPS);
+    out->theirs.wall = median(we, REPS); out->theirs.cpu = median(ce, REPS);
+    out->ratio_wall = median(rw, REPS);
+    out->ratio_cpu = median(rc, REPS);
+    out->speedup = median(sp, REPS);
+    return 0;
 }
 
 /* --- Rays --------------------------------------------------------------------- */
@@ -171,21 +202,19 @@ static RTCScene embree_scene(RTCDevice dev, const mesh *m)
 /* Embree's build the same way: a fresh scene each run, made and filled (not timed),
  * committed (timed), released (not timed). With "threads=1" Embree builds on the
  * calling thread, so its CPU time is this thread's. */
-static build_time time_embree(RTCDevice dev, const mesh *m)
+typedef struct { RTCDevice dev; const mesh *m; } embree_build;
+
+static int build_embree_once(void *ctx, build_time *t)
 {
-    double wall[REPS], cpu[REPS];
-    for (int k = 0; k <= REPS; k++) {
-        RTCScene s = embree_scene(dev, m);
-        double w0 = now_ms(), c0 = thread_cpu_ms();
-        rtcCommitScene(s);
-        double c1 = thread_cpu_ms(), w1 = now_ms();
-        rtcReleaseScene(s);
-        if (k == 0) continue;
-        wall[k - 1] = w1 - w0;
-        cpu[k - 1] = c1 - c0;
-    }
-    build_time t = { median(wall, REPS), median(cpu, REPS) };
-    return t;
+    embree_build *e = ctx;
+    RTCScene s = embree_scene(e->dev, e->m);
+    double w0 = now_ms(), c0 = thread_cpu_ms();
+    rtcCommitScene(s);
+    double c1 = thread_cpu_ms(), w1 = now_ms();
+    rtcReleaseScene(s);
+    t->wall = w1 - w0;
+    t->cpu = c1 - c0;
+    return rtcGetDeviceError(e->dev) == RTC_ERROR_NONE ? 0 : -1;
 }
 
 /* Embree's binary tree, through rtcBuildBVH's callbacks, for its SAH cost. */
@@ -498,8 +527,9 @@ int main(int argc, char **argv)
     printf("Embree: not available (build with -DHAVE_EMBREE and -lembree3; see the header); ours only, and\n"
            "\"disagree\" compares our two triangle tests with each other\n");
 #endif
-    printf("binned build: K = %d bins, SAH termination (lesson 03), C_trav = C_isect = 1; median of %d runs after 1 warm-up\n\n",
-           BINS_DEFAULT, REPS);
+    printf("binned build: K = %d bins, SAH termination (lesson 03), C_trav = C_isect = 1; median of %d rounds after a\n"
+           "warm-up; in each round ours on one thread, ours on two and Embree's run back to back; the ratios are the\n"
+           "medians of the rounds' ratios\n\n", BINS_DEFAULT, REPS);
     printf("%-10s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s\n", "scene", "tris", "ours ms", "Mtri/s",
            "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri");
     struct { scene s; bvh tree; int ok; } all[MAX_SCENES];
@@ -511,41 +541,40 @@ int main(int argc, char **argv)
             continue;
         }
         const mesh *m = &all[si].s.mesh;
-        build_time t1, t2;
-        bvh two;
-        int bad1 = time_ours(m, 1, &t1, &all[si].tree), bad2 = time_ours(m, 2, &t2, &two);
-        if (bad1 || bad2) {
+        build_rounds t;
+#ifdef HAVE_EMBREE
+        embree_build eb = { dev, m };
+        int bad = time_builds(m, &all[si].tree, build_embree_once, &eb, &t);
+#else
+        int bad = time_builds(m, &all[si].tree, NULL, NULL, &t);
+#endif
+        if (bad) {
             fail = 1;
             bvh_free(&all[si].tree);
-            bvh_free(&two);
             continue;
         }
-        int same = same_tree(&two, &all[si].tree);
-        if (!same) fail = 1;
-        bvh_free(&two);
         all[si].ok = 1;
         double sah = bvh_sah_cost(&all[si].tree, SAH_DEFAULT);
         double per_tri = (double)build_binned_peak_bytes(m->count, 1) / m->count;
-        double ours_mtri = m->count / (t1.wall * 1e3);
+        double ours_mtri = m->count / (t.one.wall * 1e3);
         char tag[32];
         snprintf(tag, sizeof tag, "%s", scenes[si]);
         if (strchr(tag, ':')) *strchr(tag, ':') = 0;
 #ifdef HAVE_EMBREE
-        build_time te = time_embree(dev, m);
         double esah = embree_sah(dev, m);
         printf("%-10s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f\n", tag, m->count,
-               t1.wall, ours_mtri, te.wall, m->count / (te.wall * 1e3), t1.wall / te.wall, t1.cpu / te.cpu, sah, esah,
-               sah / esah, t2.wall, t1.wall / t2.wall, same ? "yes" : "NO", per_tri);
+               t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall, t.ratio_cpu, sah,
+               esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri);
 #else
-        printf("%-10s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f\n", tag, m->count, t1.wall,
-               ours_mtri, "-", "-", "-", "-", sah, "-", "-", t2.wall, t1.wall / t2.wall, same ? "yes" : "NO", per_tri);
+        printf("%-10s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f\n", tag, m->count, t.one.wall,
+               ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri);
 #endif
         fflush(stdout);
     }
     printf("ours/emb: build time ratio, wall clock (below 1: ours faster); cpu o/e: the same ratio of the threads'\n"
            "CPU times, which leaves out waiting for a core on a busy machine. SAH o/e: SAH of our tree over Embree's\n"
            "binary tree (rtcBuildBVH, MEDIUM, 2 children, same costs). 2thr: our build on 2 threads (wall clock), x\n"
-           "its speed-up, same: the tree is byte for byte the one-thread tree. B/tri: peak bytes per triangle,\n"
+           "its speed-up, same: the tree is byte for byte the one-thread tree (in every round; otherwise the bench fails). B/tri: peak bytes per triangle,\n"
            "counted from the build's allocations (nodes 2N-1 x 32 B, tri_idx 4 B, prim_refs %zu B, %zu B of bins),\n"
            "mesh excluded.\n\n", sizeof(prim_ref), sizeof(bin_set));
 

@@ -57,6 +57,18 @@ void bin_set_clear(bin_set *bins)
     memset(bins->count, 0, sizeof bins->count);
 }
 
+/* The index of the lowest set bit of u (u != 0). */
+static inline int lowest_bit(uint64_t u)
+{
+#if defined(__GNUC__)
+    return __builtin_ctzll(u);
+#else
+    int i = 0;
+    while (!(u & 1)) { u >>= 1; i++; }
+    return i;
+#endif
+}
+
 /* Keep the plane if it beats the best so far (ties: the first one stays). */
 static inline void consider(binned_split *best, double *best_sum, double sum, int axis, uint32_t left, int bin)
 {
@@ -120,20 +132,28 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
         best.bin = 0;
         best_sum = half_area(&best.left) + half_area(&best.right);
     } else {
-        /* Step 4: populate the bins of all three axes in one pass over the node. */
+        /* Step 4: populate the bins of all three axes in one pass over the node, and
+         * (for K <= 64) note the occupied bins in a bit mask per axis: scanning all K
+         * bins of every small node was the largest cost of the build's many small nodes. */
+        uint64_t used[3] = { 0, 0, 0 };
         for (uint32_t i = 0; i < count; i++) {
             const prim_ref *r = &refs[i];
             int bx = bin_index(ax[0], r->c[0]), by = bin_index(ax[1], r->c[1]), bz = bin_index(ax[2], r->c[2]);
             bins->count[0][bx]++; bins->box[0][bx] = box4_union(bins->box[0][bx], &r->box);
             bins->count[1][by]++; bins->box[1][by] = box4_union(bins->box[1][by], &r->box);
             bins->count[2][bz]++; bins->box[2][bz] = box4_union(bins->box[2][bz], &r->box);
+            used[0] |= (uint64_t)1 << (bx & 63); used[1] |= (uint64_t)1 << (by & 63); used[2] |= (uint64_t)1 << (bz & 63);
         }
         /* Step 5: sweep the occupied bins of each axis, keeping the cheapest plane. */
         int occ[3][BINS_MAX], nocc[3];
         for (int a = 0; a < 3; a++) {
             int m = 0;
             if (live >> a & 1) {
-                for (int j = 0; j < k; j++) { occ[a][m] = j; m += bins->count[a][j] != 0; }
+                if (k <= 64) {
+                    for (uint64_t u = used[a]; u; u &= u - 1) occ[a][m++] = lowest_bit(u);
+                } else {
+                    for (int j = 0; j < k; j++) { occ[a][m] = j; m += bins->count[a][j] != 0; }
+                }
                 sweep_bins(bins, occ[a], m, a, &best, &best_sum);
             } else {
                 occ[a][m++] = 0;                /* everything went to bin 0 */
