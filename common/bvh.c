@@ -11,10 +11,13 @@
  * machine (a VM; measured), and a build over 1M triangles writes 115 MB: without
  * huge pages a third of lesson 04's build time went to 28k faults. With 2 MB pages
  * there are 512 times fewer. Intel Embree does the same for its arena
- * (madvise(MADV_HUGEPAGE), seen with strace). Smaller blocks are aligned to a cache
- * line only, and come from memory malloc has already mapped. */
+ * (madvise(MADV_HUGEPAGE), seen with strace). From 2 MB up, not only from 32 MB:
+ * glibc gives back the memory of a freed block once other allocations come between
+ * two builds, and then the 13 MB of an 89k-triangle build cost 3,300 faults again
+ * (measured: 51 ms instead of 32 when builds alternate with Embree's). Smaller
+ * blocks are aligned to a cache line only. */
 #define HUGE_PAGE ((size_t)2 << 20)
-#define HUGE_MIN ((size_t)32 << 20)
+#define HUGE_MIN ((size_t)2 << 20)
 void *bvh_alloc_large(size_t bytes)
 {
     void *p = NULL;
