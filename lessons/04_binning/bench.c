@@ -18,8 +18,8 @@
  * machine slows both: ratios are the medians of the rounds' ratios. Every timed tree
  * is checked with bvh_validate. Without Embree (libembree-dev, built with
  * -DHAVE_EMBREE) the Embree columns say so and the rest still runs.
- * Run:     make bench, or build/bench_04_binning SCENE... for other scenes (Embree: make bench EMBREE_CFLAGS=-DHAVE_EMBREE EMBREE_LIBS=-lembree3
- *          while Debian's libembree-dev ships no embree3.pc)
+ * Run:     make bench (the Makefile finds libembree-dev by itself), or
+ *          build/bench_04_binning SCENE... for other scenes (any scene name or file)
  * Slides:  28-32 (binning, its speed). */
 #include <math.h>
 #include <stdio.h>
@@ -98,8 +98,8 @@ static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh 
 }
 
 /* REPS rounds after a warm-up one; in each, ours on one thread, ours on two and
- * Embree's commit run back to back, so that a slow spell of the shared machine
- * touches all three alike. The figures are medians over the rounds, the ratios the
+ * Embree's commit run back to back (each after an untimed run of its own), so that
+ * a slow spell of the shared machine touches all three alike. The figures are medians over the rounds, the ratios the
  * medians of the rounds' ratios. */
 typedef struct { build_time one, two, theirs; double ratio_wall, ratio_cpu, speedup; } build_rounds;
 typedef int (*other_build)(void *ctx, build_time *t);
@@ -113,9 +113,15 @@ static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, 
     bad |= build_ours_once(m, 2, &t2, keep, NULL);
     if (theirs) bad |= theirs(ctx, &te);
     for (int k = 0; k < REPS && !bad; k++) {
+        /* Each timed build right after an untimed one of the same kind: otherwise the
+         * other builder's allocations in between make glibc hand back memory, and the
+         * next build pays its page faults again (elephant: 50 ms instead of 32). Both
+         * are timed as an application that rebuilds would see them. */
+        build_time warm;
+        bad |= build_ours_once(m, 1, &warm, keep, NULL);
         bad |= build_ours_once(m, 1, &t1, keep, NULL);
         bad |= build_ours_once(m, 2, &t2, keep, NULL);
-        if (theirs) bad |= theirs(ctx, &te);
+        if (theirs) bad |= theirs(ctx, &warm) | theirs(ctx, &te);
         w1[k] = t1.wall; c1[k] = t1.cpu; w2[k] = t2.wall; c2[k] = t2.cpu; we[k] = te.wall; ce[k] = te.cpu;
         rw[k] = theirs ? t1.wall / te.wall : 0.0;
         rc[k] = theirs ? t1.cpu / te.cpu : 0.0;
