@@ -90,6 +90,47 @@ START_TEST(test_validate_catches_corruption)
 }
 END_TEST
 
+/* Traversal's two-box slab test answers what ray_box_entry answers, bit for bit,
+ * on random rays and boxes and on the stiff ones: +-0 direction components, origins
+ * on a box's planes, flat and point boxes, tmax finite or not, large coordinates. */
+static float pick(rng *g, const float *choices, int n) { return choices[rng_u32(g) % (uint32_t)n]; }
+START_TEST(test_pair_entry_equals_slab)
+{
+    rng g = rng_seed(23);
+    const float coords[] = { -1.0f, 0.0f, -0.0f, 0.5f, 1.0f, 2.0f, 1e-30f, 1e30f, -1e7f };
+    const float dirs[] = { 0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -3.5f, 1e20f };
+    const float tmaxes[] = { INFINITY, 1.0f, 0.5f, 0.0f, 1e-20f };
+    bvh_node pair[2];
+    for (int k = 0; k < 200000; k++) {
+        int stiff = k % 2;
+        for (int c = 0; c < 2; c++)
+            for (int a = 0; a < 3; a++) {
+                float x = stiff ? pick(&g, coords, 9) : rng_range(&g, -2, 2);
+                float y = stiff ? pick(&g, coords, 9) : rng_range(&g, -2, 2);
+                if (rng_u32(&g) % 4 == 0) y = x;                    /* flat */
+                pair[c].bmin[a] = x < y ? x : y;
+                pair[c].bmax[a] = x < y ? y : x;
+            }
+        pair[0].left_first = rng_u32(&g); pair[0].tri_count = rng_u32(&g);
+        pair[1].left_first = 0x7fc00001u; pair[1].tri_count = 1;       /* NaN bits, a subnormal */
+        vec3 o = v3(stiff ? pair[0].bmin[0] : rng_range(&g, -3, 3), stiff ? pick(&g, coords, 9) : rng_range(&g, -3, 3),
+               stiff ? pair[1].bmax[2] : rng_range(&g, -3, 3));
+        vec3 d = v3(stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1), stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1),
+               stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1));
+        if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) d.y = 1.0f;
+        ray r = ray_make(o, d);
+        float tmax = stiff ? pick(&g, tmaxes, 5) : rng_range(&g, 0, 4);
+        float got[2];
+        bvh_pair_entry(&r, pair, tmax, got);
+        for (int c = 0; c < 2; c++) {
+            float want = ray_box_entry(&r, pair[c].bmin, pair[c].bmax, tmax);
+            ck_assert_msg(memcmp(&got[c], &want, sizeof want) == 0, "case %d box %d: %a, slab test %a", k, c,
+                          (double)got[c], (double)want);
+        }
+    }
+}
+END_TEST
+
 /* bvh_finish lays the triangles out in leaf order, and sibling pairs share a cache
  * line; traversal answers the same with the copy as through tri_idx. */
 START_TEST(test_finish_leaf_order_and_pairs)
@@ -225,6 +266,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_hand_tree_valid_and_metrics);
     tcase_add_test(tc, test_validate_catches_corruption);
     tcase_add_test(tc, test_finish_leaf_order_and_pairs);
+    tcase_add_test(tc, test_pair_entry_equals_slab);
     tcase_add_test(tc, test_init_refuses_nan);
     tcase_add_test(tc, test_empty_mesh_tree);
     tcase_add_test(tc, test_traversal_counts_and_order);
