@@ -20,7 +20,7 @@
 /* The default bin count, the trade-off measured by build/04_binning --all (main.c
  * prints the curve and the pick): over the lesson's scenes the SAH excess over the
  * full sweep is about 3.6% with 8 bins, 2.0% with 16, 1.1% with 32 and 0.6% with 64,
- * while the build takes about 1.05x, 1.09x, 1.19x and 1.33x the time of the fastest
+ * while the build takes about 1.06x, 1.08x, 1.20x and 1.26x the time of the fastest
  * K: binning and partitioning cost per triangle, the sweep per bin. With 16 bins two
  * of the real meshes end up more than 2% above Embree's tree; with 32 all are within
  * 1% (make bench). */
