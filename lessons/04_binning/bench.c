@@ -580,9 +580,11 @@ int main(int argc, char **argv)
     printf("ours/emb: build time ratio, wall clock (below 1: ours faster); cpu o/e: the same ratio of the threads'\n"
            "CPU times, which leaves out waiting for a core on a busy machine. SAH o/e: SAH of our tree over Embree's\n"
            "binary tree (rtcBuildBVH, MEDIUM, 2 children, same costs). 2thr: our build on 2 threads (wall clock), x\n"
-           "its speed-up, same: the tree is byte for byte the one-thread tree (in every round; otherwise the bench fails). B/tri: peak bytes per triangle,\n"
-           "counted from the build's allocations (nodes 2N-1 x 32 B, tri_idx 4 B, prim_refs %zu B, %zu B of bins),\n"
-           "mesh excluded.\n\n", sizeof(prim_ref), sizeof(bin_set));
+           "its speed-up, same: the tree is byte for byte the one-thread tree (in every round; otherwise the bench\n"
+           "fails). B/tri: peak bytes per triangle, counted from the build's allocations (nodes 2N x 32 B, tri_idx\n"
+           "4 B, prim_refs %zu B, %zu B of bins), mesh excluded; bvh_finish's leaf-order copy of the triangles\n"
+           "(%zu B) is made after the prim_refs are freed, and does not raise the peak.\n\n",
+           sizeof(prim_ref), sizeof(bin_set), sizeof(tri));
 
     printf("traversal, one thread, closest hit (Mrays/s: median of %d rounds after a warm-up; in each round ours\n"
            "(wt, mt) and Embree's run back to back; wt/emb, mt/emb: the median of the rounds' speed ratios):\n",
