@@ -5,6 +5,11 @@
 #define PBVH_HARNESS_H
 
 double now_ms(void);                       /* CLOCK_MONOTONIC, in milliseconds */
+/* This thread's CPU time, ms: leaves out the time it waited for a core, which the
+ * wall clock counts on a machine shared with other work. */
+double thread_cpu_ms(void);
+/* The median of v[0..n-1] (n >= 1); sorts v. */
+double harness_median(double *v, int n);
 
 typedef struct { double min_ms, median_ms, max_ms; int reps; } timing;
 

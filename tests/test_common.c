@@ -1,6 +1,7 @@
 /* test_common.c - the suite for common/: vector and box math here, the other parts
  * in test_common_*.c (see test_common.h). */
 #include <math.h>
+#include "common/harness.h"
 #include "common/vec.h"
 #include "test_common.h"
 
@@ -52,12 +53,30 @@ START_TEST(test_aabb_grow_union_area)
 }
 END_TEST
 
+/* The harness's median: odd and even counts, any order in; min, median and max of a
+ * run agree with it. */
+static int ticks;
+static void count_tick(void *ctx) { (void)ctx; ticks++; }
+START_TEST(test_harness_median)
+{
+    double odd[] = { 5, 1, 4, 2, 3 }, even[] = { 8, 2, 6, 4 }, one[] = { 7 };
+    ck_assert(harness_median(odd, 5) == 3.0);
+    ck_assert(harness_median(even, 4) == 5.0);
+    ck_assert(harness_median(one, 1) == 7.0);
+    ticks = 0;
+    timing t = harness_run(count_tick, NULL, 2, 5);
+    ck_assert_int_eq(ticks, 7);
+    ck_assert(t.min_ms <= t.median_ms && t.median_ms <= t.max_ms && t.reps == 5);
+}
+END_TEST
+
 TCase *tcase_math(void)
 {
     TCase *tc = tcase_create("math");
     tcase_add_test(tc, test_vec_basics);
     tcase_add_test(tc, test_minmax_drop_nan);
     tcase_add_test(tc, test_aabb_grow_union_area);
+    tcase_add_test(tc, test_harness_median);
     return tc;
 }
 

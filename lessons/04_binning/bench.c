@@ -23,7 +23,6 @@
  * Slides:  28-32 (binning, its speed). */
 #include <math.h>
 #include <stdio.h>
-#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 #include "common/brute.h"
@@ -41,28 +40,6 @@ static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", 
 #define MAX_SCENES 16
 
 /* --- Builds, timed ---------------------------------------------------------- */
-
-/* The CPU time of this thread, ms. On a machine shared with other work, one-thread
- * builds are also compared by it: it leaves out the time the thread waited for a
- * core, which wall-clock medians do not. */
-static double thread_cpu_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 typedef struct { double wall, cpu; } build_time;
 
@@ -128,12 +105,12 @@ static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, 
         sp[k] = t1.wall / t2.wall;
     }
     if (bad) return -1;
-    out->one.wall = median(w1, REPS); out->one.cpu = median(c1, REPS);
-    out->two.wall = median(w2, REPS); out->two.cpu = median(c2, REPS);
-    out->theirs.wall = median(we, REPS); out->theirs.cpu = median(ce, REPS);
-    out->ratio_wall = median(rw, REPS);
-    out->ratio_cpu = median(rc, REPS);
-    out->speedup = median(sp, REPS);
+    out->one.wall = harness_median(w1, REPS); out->one.cpu = harness_median(c1, REPS);
+    out->two.wall = harness_median(w2, REPS); out->two.cpu = harness_median(c2, REPS);
+    out->theirs.wall = harness_median(we, REPS); out->theirs.cpu = harness_median(ce, REPS);
+    out->ratio_wall = harness_median(rw, REPS);
+    out->ratio_cpu = harness_median(rc, REPS);
+    out->speedup = harness_median(sp, REPS);
     return 0;
 }
 
@@ -477,8 +454,8 @@ static trace_times time_traces(our_trace *tw, our_trace *tm, void (*emb)(void *)
         rw[k] = e[k] / w[k];
         rm[k] = e[k] / mo[k];
     }
-    trace_times t = { median(w, TRACE_ROUNDS), median(mo, TRACE_ROUNDS), median(e, TRACE_ROUNDS),
-                      median(rw, TRACE_ROUNDS), median(rm, TRACE_ROUNDS) };
+    trace_times t = { harness_median(w, TRACE_ROUNDS), harness_median(mo, TRACE_ROUNDS), harness_median(e, TRACE_ROUNDS),
+                      harness_median(rw, TRACE_ROUNDS), harness_median(rm, TRACE_ROUNDS) };
     return t;
 }
 
