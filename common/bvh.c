@@ -182,9 +182,10 @@ typedef struct { uint32_t node; float entry; } stack_entry;
  * both children, and they share one cache line (bvh_alloc). With SSE2 (every
  * x86-64) the two boxes' three axes go through the same instructions in 4-lane
  * registers, in the order ray_box_entry uses per axis, so the distances are bit for
- * bit its own (tested). Measured in alternating runs of both versions on the four
- * real meshes: 8-15% more random rays per second, primary rays unchanged (the
- * bench's spread from run to run is about as large). Elsewhere, ray_box_entry twice. */
+ * bit its own (tested). Measured in 11 alternating pairs of runs of both versions on
+ * the four real meshes: about 10% more random rays per second (pairs from -3% to
+ * +24%), primary rays unchanged; a whole bench run does not resolve a gain that size
+ * from its run-to-run spread. Elsewhere, ray_box_entry twice. */
 #ifdef __SSE2__
 #include <emmintrin.h>
 typedef struct { __m128 o, rd, sign, xyz; } pair_ray;

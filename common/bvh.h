@@ -46,7 +46,7 @@ typedef struct { float c_trav, c_isect; } sah_params;
  * memory. bvh_free releases it. */
 int bvh_alloc(bvh *b, uint32_t n);
 /* A block for a build's big arrays: cache-line aligned, and on 2 MB (huge) pages
- * from 32 MB up. Released with free(). NULL when out of memory. */
+ * from 2 MB up. Released with free(). NULL when out of memory. */
 void *bvh_alloc_large(size_t bytes);
 
 /* bvh_alloc, then fill tri_idx with 0..N-1 and make

@@ -133,8 +133,9 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
         best_sum = half_area(&best.left) + half_area(&best.right);
     } else {
         /* Step 4: populate the bins of all three axes in one pass over the node, and
-         * (for K <= 64) note the occupied bins in a bit mask per axis: scanning all K
-         * bins of every small node was the largest cost of the build's many small nodes. */
+         * (for K <= 64) note the occupied bins in a bit mask per axis: the scan of all K
+         * bins of every node was the hottest line of the build's profile (perf, dragon),
+         * paid in full by the many small nodes. */
         uint64_t used[3] = { 0, 0, 0 };
         for (uint32_t i = 0; i < count; i++) {
             const prim_ref *r = &refs[i];
@@ -283,7 +284,7 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
         return -1;
     }
     /* What bvh_init allocates, without its two passes over the triangles: ours follow.
-     * (Blocks of 32 MB and more on huge pages: page faults were a third of the time.) */
+     * (Blocks of 2 MB and more go on huge pages: see bvh_alloc_large.) */
     int got = bvh_alloc(b, n);
     prim_ref *refs = bvh_alloc_large((size_t)(n > 0 ? n : 1) * sizeof *refs);
     if (got != 0 || !refs) {
