@@ -108,6 +108,9 @@ typedef struct {
     uint32_t leaf_hist[17];
 } bvh_metrics;
 
+/* 1 when two trees are byte for byte the same: nodes in use and index array. */
+int bvh_equal(const bvh *a, const bvh *b);
+
 /* Whole-tree SAH cost (Aila, Karras and Laine 2013), normalised by the root's area:
  * (c_trav * sum over interior nodes of A + c_isect * sum over leaves of N*A) / A_root.
  * A root of zero area (a single point, or an empty mesh) gives c_isect * N. */

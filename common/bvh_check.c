@@ -106,6 +106,13 @@ double bvh_sah_cost(const bvh *b, sah_params p)
     return sah_sum(b, p, NULL);
 }
 
+int bvh_equal(const bvh *a, const bvh *b)
+{
+    return a->nodes_used == b->nodes_used && a->tri_count == b->tri_count &&
+           memcmp(a->nodes, b->nodes, a->nodes_used * sizeof *a->nodes) == 0 &&
+           memcmp(a->tri_idx, b->tri_idx, a->tri_count * sizeof *a->tri_idx) == 0;
+}
+
 bvh_metrics bvh_compute_metrics(const bvh *b, sah_params p)
 {
     bvh_metrics mt;

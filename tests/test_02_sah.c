@@ -30,13 +30,6 @@ static void build(bvh *b, const mesh *m, const sweep_options *o)
     bvh_finish(b, m);
 }
 
-static int same_tree(const bvh *a, const bvh *b)
-{
-    return a->nodes_used == b->nodes_used && a->tri_count == b->tri_count &&
-           memcmp(a->nodes, b->nodes, a->nodes_used * sizeof *a->nodes) == 0 &&
-           memcmp(a->tri_idx, b->tri_idx, a->tri_count * sizeof *a->tri_idx) == 0;
-}
-
 /* --- The brute-force reference for the root's best cut ----------------------- */
 
 /* Every cut of the centroid order on every axis, each child's box grown from its
@@ -179,7 +172,7 @@ START_TEST(test_naive_builds_the_same_tree)
         load(small[_i], &s);
         build(&a, &s.mesh, &o1);
         build(&b, &s.mesh, &o2);
-        ck_assert_msg(same_tree(&a, &b), "%s: sweep and naive differ", small[_i]);
+        ck_assert_msg(bvh_equal(&a, &b), "%s: sweep and naive differ", small[_i]);
         bvh_free(&a); bvh_free(&b);
         scene_free(&s);
     }
@@ -205,7 +198,7 @@ START_TEST(test_deterministic)
     load("random:5000:3", &s);
     build(&a, &s.mesh, &sweep);
     build(&b, &s.mesh, &sweep);
-    ck_assert(same_tree(&a, &b));
+    ck_assert(bvh_equal(&a, &b));
     bvh_free(&a); bvh_free(&b);
     scene_free(&s);
 }

@@ -90,6 +90,24 @@ START_TEST(test_validate_catches_corruption)
 }
 END_TEST
 
+/* bvh_equal sees a change in a node and in the index array. */
+START_TEST(test_bvh_equal)
+{
+    mesh m; bvh a, b;
+    row_mesh(&m, 4);
+    hand_tree(&a, &m);
+    hand_tree(&b, &m);
+    ck_assert(bvh_equal(&a, &b));
+    b.nodes[2].bmax[1] += 1.0f;
+    ck_assert(!bvh_equal(&a, &b));
+    b.nodes[2].bmax[1] -= 1.0f;
+    ck_assert(bvh_equal(&a, &b));
+    uint32_t t = b.tri_idx[0]; b.tri_idx[0] = b.tri_idx[1]; b.tri_idx[1] = t;
+    ck_assert(!bvh_equal(&a, &b));
+    bvh_free(&a); bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
 /* Traversal's two-box slab test answers what ray_box_entry answers, bit for bit,
  * on random rays and boxes and on the stiff ones: +-0 direction components, origins
  * on a box's planes, flat and point boxes, tmax finite or not, large coordinates. */
@@ -267,6 +285,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_validate_catches_corruption);
     tcase_add_test(tc, test_finish_leaf_order_and_pairs);
     tcase_add_test(tc, test_pair_entry_equals_slab);
+    tcase_add_test(tc, test_bvh_equal);
     tcase_add_test(tc, test_init_refuses_nan);
     tcase_add_test(tc, test_empty_mesh_tree);
     tcase_add_test(tc, test_traversal_counts_and_order);

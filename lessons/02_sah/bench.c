@@ -41,13 +41,6 @@ static void run_build(void *ctx)
     t->ntrees++;
 }
 
-static int same_tree(const bvh *a, const bvh *b)
-{
-    return a->nodes_used == b->nodes_used && a->tri_count == b->tri_count &&
-           memcmp(a->nodes, b->nodes, a->nodes_used * sizeof *a->nodes) == 0 &&
-           memcmp(a->tri_idx, b->tri_idx, a->tri_count * sizeof *a->tri_idx) == 0;
-}
-
 /* Time a build; check every tree (valid, all identical). Returns 0 or -1. */
 static int time_build(timed_build *t, const char *what, int warmup, int reps, timing *out)
 {
@@ -60,7 +53,7 @@ static int time_build(timed_build *t, const char *what, int warmup, int reps, ti
             fprintf(stderr, "%s: invalid tree: %s\n", what, err);
             return -1;
         }
-        if (!same_tree(&t->trees[k], &t->trees[0])) {
+        if (!bvh_equal(&t->trees[k], &t->trees[0])) {
             fprintf(stderr, "%s: run %d built a different tree\n", what, k);
             return -1;
         }
@@ -119,7 +112,7 @@ int main(void)
         timed_build sw = { build_sweep, &sweep, &m, { { 0 } }, 0, 0, "" };
         timing tn, ts;
         if (time_build(&nv, "naive", 1, 3, &tn) != 0 || time_build(&sw, "sweep", 1, 3, &ts) != 0) return 1;
-        int same = same_tree(&nv.trees[0], &sw.trees[0]);
+        int same = bvh_equal(&nv.trees[0], &sw.trees[0]);
         char gn[16] = "", gs[16] = "";
         if (prev_naive > 0) snprintf(gn, sizeof gn, "%.2f", tn.median_ms / prev_naive);
         if (prev_sweep > 0) snprintf(gs, sizeof gs, "%.2f", ts.median_ms / prev_sweep);

@@ -43,13 +43,6 @@ static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", 
 
 typedef struct { double wall, cpu; } build_time;
 
-static int same_tree(const bvh *a, const bvh *b)
-{
-    return a->nodes_used == b->nodes_used && a->tri_count == b->tri_count &&
-           memcmp(a->nodes, b->nodes, a->nodes_used * sizeof *a->nodes) == 0 &&
-           memcmp(a->tri_idx, b->tri_idx, a->tri_count * sizeof *a->tri_idx) == 0;
-}
-
 /* One build of ours, the way an application that rebuilds would run it: build and
  * bvh_finish (timed: Embree's commit also lays out its leaves), then check the tree
  * (bvh_validate, and byte for byte *ref when given) and free it (not timed), so each
@@ -68,7 +61,7 @@ static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh 
     t->cpu = c1 - c0;
     int rc = 0;
     if (bvh_validate(&b, m, err, sizeof err) != 0) { fprintf(stderr, "invalid tree: %s\n", err); rc = -1; }
-    if (ref && !same_tree(&b, ref)) { fprintf(stderr, "the builds differ (%d threads)\n", threads); rc = -1; }
+    if (ref && !bvh_equal(&b, ref)) { fprintf(stderr, "the builds differ (%d threads)\n", threads); rc = -1; }
     if (ref) bvh_free(&b);
     else *keep = b;
     return rc;
