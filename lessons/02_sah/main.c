@@ -22,9 +22,10 @@
  *          out/02_sah_sah_vs_build.png (SAH cost against build time, by gnuplot).
  * Keys:    none of its own; with --window the driver's (B next builder, V view, O
  *          boxes, ...; `build/02_sah --help` lists them).
- * The naive O(N^2)-per-node sweep runs only with --naive: one build took 8 s on
- * the 20k-triangle dragon and 148 s on the 75k bunny (measured), and the driver
- * runs every builder on every scene, warm-up and repetitions included.
+ * The naive O(N^2)-per-node sweep runs by default only on scenes of at most
+ * NAIVE_MAX_TRIS (5000) triangles, and is skipped with a note above; --naive runs it
+ * everywhere (one build took 8 s on the 20k-triangle dragon and 148 s on the 75k
+ * bunny, measured), and the driver runs every builder with warm-up and repetitions.
  * Its scaling against the sweep is measured by `make bench` (lessons/02_sah/bench.c). */
 #include <stdio.h>
 #include <stdlib.h>
@@ -129,7 +130,7 @@ int main(int argc, char **argv)
         .id = "02_sah",
         .title = "full-sweep SAH against lesson 01's midpoint and median",
         .default_scene = "sphere",
-        .help = "  --naive          also run the O(N^2)-per-node naive sweep (slow above ~20k triangles)\n"
+        .help = "  --naive          run the O(N^2)-per-node naive sweep on every scene, not only up to 5000 triangles\n"
                 "  --max-leaf N     largest leaf of the midpoint and median builders (default 1,\n"
                 "                   like the sweep; lesson 01 uses 4)\n",
         .parse_option = parse_option,

@@ -22,8 +22,9 @@
  *          _boxes.png, out/03_termination.csv, out/03_termination_sah_vs_build.png.
  * Keys:    none of its own; with --window the driver's (B next builder, V view, O
  *          boxes, ...; `build/03_termination --help` lists them).
- * --naive adds lesson 02's O(N^2)-per-node sweep (same tree as "sweep"; slow above
- * ~20k triangles, so it is off by default). */
+ * Lesson 02's O(N^2)-per-node naive sweep (same tree as "sweep") runs on scenes of at
+ * most NAIVE_MAX_TRIS (5000) triangles; --naive runs it on every scene (slow above
+ * ~20k triangles). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -145,7 +146,7 @@ int main(int argc, char **argv)
         .title = "termination: split to one, fixed leaf size, or SAH termination",
         .default_scene = PBVH_ROOT "/scenes/bad_artist.scene",
         .help = "  --max-leaf N     largest leaf of midpoint, median and sweep-maxN (default 4)\n"
-                "  --naive          also run lesson 02's O(N^2)-per-node naive sweep (slow above ~20k)\n",
+                "  --naive          run lesson 02's naive sweep on every scene, not only up to 5000 triangles\n",
         .parse_option = parse_option,
         .variants = variants,
         .nvariants = nv,

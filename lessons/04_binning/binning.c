@@ -183,8 +183,8 @@ uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const b
 {
     /* Step 6: use the best position, through the same bin_index as the binning, never
      * a comparison with a plane position: a plane computed in floating point can
-     * disagree with the bins about a centroid right next to it (0.38% of triangles
-     * measured, REFERENCES.md), and the children would not be the ones scored. */
+     * disagree with the bins about a centroid right next to it, and the children would
+     * not be the ones scored (test_04_binning checks that they are). */
     int a = s->s.axis, last = s->bin;
     bin_axis ax = bin_axis_make(cb->lo[a], cb->hi[a], k);
     /* Lomuto's scheme without a branch: every triangle is swapped to the end of the

@@ -21,9 +21,8 @@
  * prints the curve and the pick): over the lesson's scenes the SAH excess over the
  * full sweep is about 3.6% with 8 bins, 2.0% with 16, 1.1% with 32 and 0.6% with 64,
  * while the build takes about 1.06x, 1.08x, 1.20x and 1.26x the time of the fastest
- * K: binning and partitioning cost per triangle, the sweep per bin. With 16 bins two
- * of the real meshes end up more than 2% above Embree's tree; with 32 all are within
- * 1% (make bench). */
+ * K: binning and partitioning cost per triangle, the sweep per bin. With 32 bins the
+ * four real meshes are within 1.0% of Embree's tree (make bench). */
 #define BINS_DEFAULT 32
 #define THREADS_MAX 16
 /* Meshes smaller than this build on one thread whatever is asked: starting threads
@@ -54,8 +53,8 @@ size_t build_binned_peak_bytes(uint32_t n, int threads);
  * K / (cmax - cmin) does NOT stay in range: at c == cmax the product is
  * (cmax - cmin) * fl(K / (cmax - cmin)), and whenever the quotient was rounded up,
  * or the product rounds to K, the floor is K: one past the last bin. In float that
- * happens for most maximal centroids (79% measured in REFERENCES.md; 88% of the
- * random ranges of test_04_binning). Wald's remedy is a slightly smaller scale, K (1 - eps) /
+ * happens for most maximal centroids (88% of the random ranges of test_04_binning,
+ * which prints the figure). Wald's remedy is a slightly smaller scale, K (1 - eps) /
  * (cmax - cmin); we take eps = 2^-20, far above float's rounding error (a few
  * 2^-24) and far below anything that moves a bin boundary noticeably.
  *

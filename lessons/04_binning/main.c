@@ -118,7 +118,8 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
 
 /* The pick: the fewest bins whose tree is on average within 1.5% of the full
  * sweep's. Why 1.5%: the issue's bar is 2% of Embree's tree, and Embree's own is
- * about 0.5% above the sweep's (bench.c measures both). Fewer bins save little:
+ * 0.35-0.71% above the sweep's on the real meshes (Embree's SAH from `make bench`,
+ * the sweep's from `build/04_binning --all`). Fewer bins save little:
  * binning and partitioning cost per triangle, not per bin, so halving K saves a few
  * percent of build time while the excess nearly doubles. */
 #define PICK_EXCESS 1.5
