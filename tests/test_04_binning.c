@@ -438,12 +438,18 @@ START_TEST(test_refuses_bad_input)
     binned_options o = { SAH_DEFAULT, 16, 1 };
     ck_assert_int_eq(gen_random(&m, 10, 1), 0);
     m.tris[4].v2.z = NAN;
+    err[0] = '\0';
     ck_assert_int_eq(build_binned(&b, &m, &o, err, sizeof err), -1);
+    ck_assert_ptr_nonnull(strstr(err, "triangle 4"));
     m.tris[4].v2.z = 0.5f;
     o.bins = 1;
+    err[0] = '\0';
     ck_assert_int_eq(build_binned(&b, &m, &o, err, sizeof err), -1);
+    ck_assert_ptr_nonnull(strstr(err, "bins"));
     o.bins = BINS_MAX + 1;
+    err[0] = '\0';
     ck_assert_int_eq(build_binned(&b, &m, &o, err, sizeof err), -1);
+    ck_assert_ptr_nonnull(strstr(err, "bins"));
     mesh_free(&m);
 }
 END_TEST

@@ -179,12 +179,15 @@ START_TEST(test_builtin_defaults)
             ck_assert_uint_eq(m.count, b->default_count);
         }
         ck_assert_msg(all_finite(&m), "%s has a non-finite vertex", b->name);
-        /* The generator filled the centroids: recomputing them changes nothing. */
+        /* The generator filled the centroids: the mean of the vertices, summed in
+         * double (written out here, not through mesh_update_centroids). */
         for (uint32_t i = 0; i < m.count; i += 1 + m.count / 1000) {
-            vec3 c = m.centroids[i];
-            mesh one = { &m.tris[i], &c, 1 };
-            mesh_update_centroids(&one);
-            ck_assert(c.x == m.centroids[i].x && c.y == m.centroids[i].y && c.z == m.centroids[i].z);
+            const tri *t = &m.tris[i];
+            float cx = (float)(((double)t->v0.x + t->v1.x + t->v2.x) / 3.0);
+            float cy = (float)(((double)t->v0.y + t->v1.y + t->v2.y) / 3.0);
+            float cz = (float)(((double)t->v0.z + t->v1.z + t->v2.z) / 3.0);
+            ck_assert_msg(m.centroids[i].x == cx && m.centroids[i].y == cy && m.centroids[i].z == cz,
+                          "%s: centroid %u", b->name, i);
         }
         mesh_free(&m);
     }

@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "stiff.h"
+#include "common/brute.h"
 #include "common/rng.h"
 #include "common/scene.h"
 #include "lessons/04_binning/binning.h"
@@ -393,7 +394,22 @@ START_TEST(test_known_bug)
     int uv_ok = h.prim == NO_HIT || (h.u >= 0 && h.u <= 1 && h.v >= 0 && h.v <= 1 && h.u + h.v <= 1.0f + 0x1p-23f);
     int on_tri = !stiff_off_triangle(&in.m, o, d, &h);
     int same = h.prim == hb.prim && (h.prim == NO_HIT || h.t == hb.t);
+    /* Against the double reference: a miss there is a miss for both tests, and a hit
+     * there is a hit of the watertight test at the same t (Moller-Trumbore may miss
+     * it: dropping a hit it cannot compute is its documented limit). */
+    const double od[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    hit_d ref = brute_intersect_double(&in.m, od, dd, INFINITY);
+    hit hw = hit_none(INFINITY);
+    tri_intersect(TRI_WATERTIGHT, &r, &t, 0, &hw);
     stiff_input_free(&in);
+    if (ref.prim == NO_HIT) {
+        ck_assert_msg(h.prim == NO_HIT && hw.prim == NO_HIT, "%s: the double reference misses, the test hits", k->what);
+    } else {
+        ck_assert_msg(hw.prim == 0 && fabs(hw.t - ref.t) <= 1e-6 * ref.t, "%s: reference hits at %a, watertight %u at %a",
+                      k->what, ref.t, hw.prim, (double)hw.t);
+        ck_assert_msg(h.prim == NO_HIT || fabs(h.t - ref.t) <= 1e-6 * ref.t, "%s: hit at %a, the reference at %a",
+                      k->what, (double)h.t, ref.t);
+    }
     ck_assert_msg(uv_ok, "%s: u %a v %a", k->what, h.u, h.v);
     ck_assert_msg(on_tri, "%s: the hit at t %a is off the triangle", k->what, h.t);
     ck_assert_msg(same, "%s: brute force hits %u at %a, the BVH %u at %a", k->what, h.prim, h.t, hb.prim, hb.t);
