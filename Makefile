@@ -2,7 +2,7 @@
 #   make            build every lesson as build/NN_name
 #   make run        build and run every lesson on its default scene (headless)
 #   make test       build and run every test suite (LESSON=01 for one lesson's)
-#   make bench      build and run the benchmarks (lessons/NN_name/bench.c)
+#   make bench      build and run the benchmarks (lessons/NN_name/bench.c); make benches only builds them
 #   make scenes     fetch real meshes from Debian's libcgal-demo into scenes/cache
 #   make screenshots  redraw the README's pictures (lessons/NN_name/*.png) offscreen
 #   make stiff      the stiff cases' table (build/stiff); make fuzz, make valgrind: see below
@@ -57,7 +57,7 @@ TEST_SUITES := common $(LESSONS) stiff
 TEST_BINS   := $(TEST_SUITES:%=$(BUILD)/test_%)
 test_objs    = $(patsubst %.c,$(BUILD)/%.o,$(wildcard tests/test_$(1).c tests/test_$(1)_*.c)) $(BUILD)/tests/test_util.o
 
-.PHONY: all run test bench scenes screenshots deps clean help stiff
+.PHONY: all run test bench benches scenes screenshots deps clean help stiff
 all: $(LESSON_BINS)
 
 help:
@@ -125,6 +125,9 @@ $(BUILD)/stiff: $(BUILD)/tests/stiff_main.o $(STIFF_OBJ) $(COMMON_OBJ)
 
 stiff: $(BUILD)/stiff
 	./$(BUILD)/stiff
+
+# Build the benchmarks without running them (CI compiles them with -Werror).
+benches: $(BENCH_BINS)
 
 bench: $(BENCH_BINS)
 	@test -n "$(BENCH_BINS)" || { echo "no benchmarks yet"; exit 0; }

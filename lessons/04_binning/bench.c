@@ -18,7 +18,8 @@
  * machine slows both: ratios are the medians of the rounds' ratios. Every timed tree
  * is checked with bvh_validate. Without Embree (libembree-dev, built with
  * -DHAVE_EMBREE) the Embree columns say so and the rest still runs.
- * Run:     make bench (the Makefile finds libembree-dev by itself), or
+ * Run:     make bench (libembree-dev is looked for when build/config.mk is written;
+ *          remove that file after installing it), or
  *          build/bench_04_binning SCENE... for other scenes (any scene name or file)
  * Slides:  28-32 (binning, its speed). */
 #include <math.h>
