@@ -331,6 +331,12 @@ static int run_scene(const lesson *L, const char *spec, const char *tag, int tag
         else
             runs[nrun++] = *v;
     }
+    if (nrun == 0) {                /* every builder skipped: nothing to compare */
+        printf("note: no builder runs on %s\n", spec);
+        free(runs);
+        scene_free(&s);
+        return 0;
+    }
     applicable.variants = runs;
     applicable.nvariants = nrun;
     L = &applicable;

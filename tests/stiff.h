@@ -85,7 +85,6 @@ void stiff_input_free(stiff_input *in);
 
 /* What one builder's tree did with one triangle test over an input's rays. */
 typedef struct {
-    uint64_t rays;
     uint64_t differ;         /* closest hit (prim or t) or any hit unlike brute force */
     uint64_t leaks;          /* STIFF_MUST_HIT rays that missed (counted for both tests) */
     uint64_t must_miss_hit;  /* STIFF_MUST_MISS rays that hit */
@@ -100,8 +99,6 @@ typedef struct {
     char first[768];         /* the first problem found, with the ray */
 } stiff_tally;
 
-/* 1 when PBVH_STIFF_STRICT=1: open known bugs (test_stiff, TCase known_bugs) fail. */
-int stiff_strict(void);
 /* Is hit h of ray (o, d) off its triangle: its point o + t d (in double) outside the
  * triangle's box on some axis k by more than 2^-22 |t d_k|, four times what the
  * rounding of t can explain? A float triangle test that accepts such a point has accepted a

@@ -854,12 +854,6 @@ void stiff_brute(const stiff_input *in, tri_test test, hit *out)
     }
 }
 
-int stiff_strict(void)
-{
-    const char *s = getenv("PBVH_STIFF_STRICT");
-    return s && strcmp(s, "1") == 0;
-}
-
 int stiff_off_triangle(const mesh *m, vec3 o, vec3 d, const hit *h)
 {
     if (h->prim == NO_HIT) return 0;
@@ -904,7 +898,6 @@ uint64_t stiff_check_rays(const stiff_input *in, const bvh *b, tri_test test, co
         const hit *e = &brute[i];
         bvh_intersect(b, &in->m, &r, test, &h, &s1);
         int occ = bvh_occluded(b, &in->m, &r, test, INFINITY, &s2);
-        t->rays++;
         int bad = !same_hit(&h, e), off;
         bad += occ != (e->prim != NO_HIT);
         bad += e->prim != NO_HIT && !bvh_occluded(b, &in->m, &r, test, e->t, NULL);

@@ -8,8 +8,7 @@
  * TCase "loading": non-finite values are refused at load with FILE:LINE, through
  * mesh_load and through a .scene file; also lesson 04's bin index at its bounds.
  * TCase "known_bugs": the bugs these cases found, one triangle and one ray each:
- * ray.c's, fixed, are regression tests; lesson 04's open one prints, and fails
- * with PBVH_STIFF_STRICT=1.
+ * all fixed, each now a regression test, judged against the double reference.
  * TCase "fuzz_regressions": every input saved in tests/fuzz/regressions/ (inputs
  * that once crashed or hung a loader under the fuzzer) loads or is refused cleanly.
  * Run under the sanitizers with `make test SANITIZE=1`, under valgrind with
