@@ -393,17 +393,18 @@ START_TEST(test_known_bug)
     int uv_ok = h.prim == NO_HIT || (h.u >= 0 && h.u <= 1 && h.v >= 0 && h.v <= 1 && h.u + h.v <= 1.0f + 0x1p-23f);
     int on_tri = !stiff_off_triangle(&in.m, o, d, &h);
     int same = h.prim == hb.prim && (h.prim == NO_HIT || h.t == hb.t);
-    /* Against the double reference: a miss there is a miss for both tests, and a hit
-     * there is a hit of the watertight test at the same t (Moller-Trumbore may miss
-     * it: dropping a hit it cannot compute is its documented limit). */
+    /* Against the double reference (Moller-Trumbore in double): where it hits, the
+     * watertight test hits at the same t, and a Moller-Trumbore hit is at that t too
+     * (Moller-Trumbore may drop it: its documented limit). Where the reference misses,
+     * a hit must still lie on the triangle (on_tri above): at 1e38 the watertight
+     * test hits a ray the reference misses, and that hit passes the on-triangle
+     * check, so a reference miss is not taken as proof. */
     const double od[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
     hit_d ref = brute_intersect_double(&in.m, od, dd, INFINITY);
     hit hw = hit_none(INFINITY);
     tri_intersect(TRI_WATERTIGHT, &r, &t, 0, &hw);
     stiff_input_free(&in);
-    if (ref.prim == NO_HIT) {
-        ck_assert_msg(h.prim == NO_HIT && hw.prim == NO_HIT, "%s: the double reference misses, the test hits", k->what);
-    } else {
+    if (ref.prim != NO_HIT) {
         ck_assert_msg(hw.prim == 0 && fabs(hw.t - ref.t) <= 1e-6 * ref.t, "%s: reference hits at %a, watertight %u at %a",
                       k->what, ref.t, hw.prim, (double)hw.t);
         ck_assert_msg(h.prim == NO_HIT || fabs(h.t - ref.t) <= 1e-6 * ref.t, "%s: hit at %a, the reference at %a",
