@@ -11,8 +11,9 @@
  * - the triangles' boxes and centroids are copied once into prim_refs, which are
  *   partitioned in place along with tri_idx, so every pass streams through memory;
  * - the three axes are binned in the same pass, with 4-lane boxes (box4);
- * - a node is read twice, to bin and to partition, and never re-fitted: the
- *   children's boxes come out of the bins;
+ * - a node is read to bin it, to partition it and (each child's half) for the
+ *   children's centroid bounds, and never re-fitted: the children's boxes come
+ *   out of the bins;
  * - only the bins a node occupies are swept and cleared, so that the many small
  *   nodes near the leaves cost little even with many bins;
  * - the partition has no data-dependent branch.
