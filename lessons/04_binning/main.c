@@ -147,7 +147,8 @@ static void summary(void)
         printf(" Halving it to K = %d would save %.0f%% of that time and raise the excess to %+.2f%%.",
                bins_of[pick - 1], 100.0 * (1.0 - across[pick - 1].time_sum / across[pick].time_sum),
                across[pick - 1].excess_sum / across[pick - 1].n);
-    printf("\nThe bar is 2%% of Embree's tree, which is itself ~0.5%% above the sweep's (make bench).\n"
+    printf("\nThe bar is 2%% of Embree's tree, which was 0.35-0.71%% above the sweep's on the real meshes\n"
+           "(Embree's SAH as `make bench` prints it).\n"
            "BINS_DEFAULT is %d%s.\n", BINS_DEFAULT,
            bins_of[pick] == BINS_DEFAULT ? " (the same)" : " (different on these scenes: see binning.h)");
 }
