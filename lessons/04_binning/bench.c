@@ -12,7 +12,11 @@
  *      and Moller-Trumbore tests) and rtcIntersect1 over Embree's scene, on the same
  *      rays: 1024x1024 primary rays, and 1M random rays (origins in the scene's box,
  *      uniform directions); Mrays/s, the ratio to Embree, and how many answers are
- *      wrong against the double-precision reference (see count_wrong).
+ *      wrong against the double-precision reference (see count_wrong). Embree runs
+ *      twice: as it comes, with the kernels it picks for the processor (with AVX2 or
+ *      AVX-512, 8 boxes per node: verbose=2 in its device config prints the choice),
+ *      and held to SSE2 ("isa=sse2", 4 boxes per node), the instruction set of our
+ *      2-box test.
  * Timings are medians of REPS rounds after a warm-up (the clock of harness.h), and in
  * each round ours and Embree's run back to back, so that a slow spell of the shared
  * machine slows both: ratios are the medians of the rounds' ratios. Every timed tree
@@ -422,11 +426,11 @@ static void per_ray_counts(const bvh *b, const mesh *m, const ray_in *rays, size
     *tris = (double)st.tris_tested / (double)n;
 }
 
-/* Timed traversal rounds: in each, our two tests and Embree's run back to back on
- * the same rays, so that a slow spell of the shared machine hits all three alike.
- * Ratios are the median of the per-round ratios. */
+/* Timed traversal rounds: in each, our two tests and Embree's (both devices, when
+ * there) run back to back on the same rays, so that a slow spell of the shared
+ * machine hits them all alike. Ratios are the median of the per-round ratios. */
 #define TRACE_ROUNDS 5
-typedef struct { double ours_wt, ours_mt, theirs, wt_ratio, mt_ratio; } trace_times;
+typedef struct { double ours_wt, ours_mt, theirs, wt_ratio, mt_ratio, theirs_sse2, wt_ratio_sse2; } trace_times;
 
 static double time_ms(void (*fn)(void *), void *ctx)
 {
@@ -435,52 +439,63 @@ static double time_ms(void (*fn)(void *), void *ctx)
     return now_ms() - t0;
 }
 
-static trace_times time_traces(our_trace *tw, our_trace *tm, void (*emb)(void *), void *ectx)
+/* emb runs Embree's trace on ectx (its default device) and on ectx2 (SSE2 only);
+ * NULL leaves Embree out. */
+static trace_times time_traces(our_trace *tw, our_trace *tm, void (*emb)(void *), void *ectx, void *ectx2)
 {
     double w[TRACE_ROUNDS], mo[TRACE_ROUNDS], e[TRACE_ROUNDS], rw[TRACE_ROUNDS], rm[TRACE_ROUNDS];
+    double e2[TRACE_ROUNDS], rw2[TRACE_ROUNDS];
     run_our_trace(tw);                               /* warm-up */
     run_our_trace(tm);
-    if (emb) emb(ectx);
+    if (emb) { emb(ectx); emb(ectx2); }
     for (int k = 0; k < TRACE_ROUNDS; k++) {
         w[k] = time_ms(run_our_trace, tw);
         mo[k] = time_ms(run_our_trace, tm);
         e[k] = emb ? time_ms(emb, ectx) : 0.0;
+        e2[k] = emb ? time_ms(emb, ectx2) : 0.0;
         rw[k] = e[k] / w[k];
         rm[k] = e[k] / mo[k];
+        rw2[k] = e2[k] / w[k];
     }
     trace_times t = { harness_median(w, TRACE_ROUNDS), harness_median(mo, TRACE_ROUNDS), harness_median(e, TRACE_ROUNDS),
-                      harness_median(rw, TRACE_ROUNDS), harness_median(rm, TRACE_ROUNDS) };
+                      harness_median(rw, TRACE_ROUNDS), harness_median(rm, TRACE_ROUNDS),
+                      harness_median(e2, TRACE_ROUNDS), harness_median(rw2, TRACE_ROUNDS) };
     return t;
 }
 
 static void trace_report(const char *scene, const char *what, const bvh *b, const mesh *m, const ray_in *rays,
-                         size_t n, const void *emb, int *fail)
+                         size_t n, const void *emb, const void *emb_sse2, int *fail)
 {
     double nodes, tris;
     per_ray_counts(b, m, rays, n, &nodes, &tris);
     hit *ours = malloc(n * sizeof *ours), *moller = malloc(n * sizeof *moller);
     our_trace tw = { b, m, rays, n, TRI_WATERTIGHT, ours }, tm = { b, m, rays, n, TRI_MOLLER, moller };
 #ifdef HAVE_EMBREE
-    hit *theirs = malloc(n * sizeof *theirs);
+    hit *theirs = malloc(n * sizeof *theirs), *theirs_sse2 = malloc(n * sizeof *theirs_sse2);
     embree_trace te = { *(const RTCScene *)emb, rays, n, theirs };
-    trace_times t = time_traces(&tw, &tm, run_embree_trace, &te);
+    embree_trace te2 = { *(const RTCScene *)emb_sse2, rays, n, theirs_sse2 };
+    trace_times t = time_traces(&tw, &tm, run_embree_trace, &te, &te2);
     double mw = mrays_per_s((double)n, t.ours_wt), mm = mrays_per_s((double)n, t.ours_mt);
-    double me = mrays_per_s((double)n, t.theirs);
+    double me = mrays_per_s((double)n, t.theirs), me2 = mrays_per_s((double)n, t.theirs_sse2);
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8.2f %7.2f %7.2f %8zu %8zu %5zu/%-4zu %5zu/%-4zu %5zu/%-4zu\n",
-           scene, what, n, nodes, tris, mw, mm, me, t.wt_ratio, t.mt_ratio, disagree, checked, wrong[0], graze[0],
-           wrong[1], graze[1], wrong[2], graze[2]);
+    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8.2f %7.2f %7.2f %8.2f %7.2f %8zu %8zu %5zu/%-4zu %5zu/%-4zu "
+           "%5zu/%-4zu\n",
+           scene, what, n, nodes, tris, mw, mm, me, t.wt_ratio, t.mt_ratio, me2, t.wt_ratio_sse2, disagree, checked,
+           wrong[0], graze[0], wrong[1], graze[1], wrong[2], graze[2]);
     if (wrong[0] > 0) *fail = 1;
     free(theirs);
+    free(theirs_sse2);
 #else
     (void)emb;
-    trace_times t = time_traces(&tw, &tm, NULL, NULL);
+    (void)emb_sse2;
+    trace_times t = time_traces(&tw, &tm, NULL, NULL, NULL);
     double mw = mrays_per_s((double)n, t.ours_wt), mm = mrays_per_s((double)n, t.ours_mt);
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, NULL, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8s %7s %7s %8zu %8zu %5zu/%-4zu %5zu/%-4zu %10s\n", scene, what, n,
-           nodes, tris, mw, mm, "-", "-", "-", disagree, checked, wrong[0], graze[0], wrong[1], graze[1], "-");
+    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8s %7s %7s %8s %7s %8zu %8zu %5zu/%-4zu %5zu/%-4zu %10s\n", scene,
+           what, n, nodes, tris, mw, mm, "-", "-", "-", "-", "-", disagree, checked, wrong[0], graze[0], wrong[1],
+           graze[1], "-");
     if (wrong[0] > 0) *fail = 1;
 #endif
     free(ours);
@@ -497,9 +512,13 @@ int main(int argc, char **argv)
     if (NSCENES == 0)
         for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
 #ifdef HAVE_EMBREE
-    RTCDevice dev = rtcNewDevice("threads=1");
-    if (!dev) { fprintf(stderr, "rtcNewDevice failed\n"); return 1; }
-    printf("Embree %s: device threads=1, RTC_BUILD_QUALITY_MEDIUM\n", RTC_VERSION_STRING);
+    /* Embree picks its kernels at run time from what the processor has; the second
+     * device is held to SSE2, the instruction set of our traversal (pair_entry). */
+    RTCDevice dev = rtcNewDevice("threads=1"), dev_sse2 = rtcNewDevice("threads=1,isa=sse2");
+    if (!dev || !dev_sse2) { fprintf(stderr, "rtcNewDevice failed\n"); return 1; }
+    printf("Embree %s: device threads=1, RTC_BUILD_QUALITY_MEDIUM; processor: AVX2 %s, AVX-512 %s\n",
+           RTC_VERSION_STRING, __builtin_cpu_supports("avx2") ? "yes" : "no",
+           __builtin_cpu_supports("avx512f") ? "yes" : "no");
 #else
     printf("Embree: not available (build with -DHAVE_EMBREE and -lembree3; see the header); ours only, and\n"
            "\"disagree\" compares our two triangle tests with each other\n");
@@ -558,11 +577,12 @@ int main(int argc, char **argv)
            sizeof(prim_ref), sizeof(bin_set), sizeof(tri));
 
     printf("traversal, one thread, closest hit (Mrays/s: median of %d rounds after a warm-up; in each round ours\n"
-           "(wt, mt) and Embree's run back to back; wt/emb, mt/emb: the median of the rounds' speed ratios):\n",
+           "(wt, mt) and Embree's run back to back; wt/emb, mt/emb: the median of the rounds' speed ratios;\n"
+           "emb-sse2, wt/sse2: Embree held to SSE2 (device \"threads=1,isa=sse2\"), our instruction set):\n",
            TRACE_ROUNDS);
-    printf("%-10s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r", "tri/r",
-           "ours-wt", "ours-mt",
-           "embree", "wt/emb", "mt/emb", "disagree", "checked", "wt wr/gr", "mt wr/gr", "emb wr/gr");
+    printf("%-10s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
+           "tri/r", "ours-wt", "ours-mt", "embree", "wt/emb", "mt/emb", "emb-sse2", "wt/sse2", "disagree", "checked",
+           "wt wr/gr", "mt wr/gr", "emb wr/gr");
     for (int si = 0; si < NSCENES; si++) {
         if (!all[si].ok) continue;
         const mesh *m = &all[si].s.mesh;
@@ -570,16 +590,19 @@ int main(int argc, char **argv)
         snprintf(tag, sizeof tag, "%s", scenes[si]);
         if (strchr(tag, ':')) *strchr(tag, ':') = 0;
         ray_in *prim = primary_rays(m, 1024, 1024), *rnd = random_rays(m, 1000000, 99);
-        const void *emb = NULL;
+        const void *emb = NULL, *emb_sse2 = NULL;
 #ifdef HAVE_EMBREE
-        RTCScene s = embree_scene(dev, m);
+        RTCScene s = embree_scene(dev, m), s2 = embree_scene(dev_sse2, m);
         rtcCommitScene(s);
+        rtcCommitScene(s2);
         emb = &s;
+        emb_sse2 = &s2;
 #endif
-        trace_report(tag, "primary", &all[si].tree, m, prim, (size_t)1024 * 1024, emb, &fail);
-        trace_report(tag, "random", &all[si].tree, m, rnd, 1000000, emb, &fail);
+        trace_report(tag, "primary", &all[si].tree, m, prim, (size_t)1024 * 1024, emb, emb_sse2, &fail);
+        trace_report(tag, "random", &all[si].tree, m, rnd, 1000000, emb, emb_sse2, &fail);
 #ifdef HAVE_EMBREE
         rtcReleaseScene(s);
+        rtcReleaseScene(s2);
 #endif
         free(prim);
         free(rnd);
@@ -602,6 +625,7 @@ int main(int argc, char **argv)
         if (all[si].ok) { bvh_free(&all[si].tree); scene_free(&all[si].s); }
 #ifdef HAVE_EMBREE
     rtcReleaseDevice(dev);
+    rtcReleaseDevice(dev_sse2);
 #endif
     return fail;
 }
