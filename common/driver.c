@@ -471,6 +471,25 @@ out:
     return rc;
 }
 
+const variant_result *variant_find(const variant_result *r, int n, const char *name)
+{
+    for (int k = 0; k < n; k++)
+        if (strcmp(r[k].builder, name) == 0) return &r[k];
+    return NULL;
+}
+
+double variant_fast_mrays(const variant_result *r)
+{
+    return r->render.min_ms > 0 ? r->mrays * r->render.median_ms / r->render.min_ms : 0.0;
+}
+
+const char *against_claim(double measured, double claimed, int higher_is_better)
+{
+    double q = measured / claimed;
+    if (q >= 0.9 && q <= 1.1) return "as claimed";
+    return (q > 1.1) == (higher_is_better != 0) ? "better than claimed" : "short of the claim";
+}
+
 int lesson_main(const lesson *L, int argc, char **argv)
 {
     const char **specs = calloc((size_t)argc + 64, sizeof *specs);

@@ -65,6 +65,15 @@ typedef struct {
 } driver_options;
 extern driver_options driver_opts;
 
+/* For after_scene callbacks: the result of the builder called name (NULL when it
+ * did not run on this scene). */
+const variant_result *variant_find(const variant_result *r, int n, const char *name);
+/* Render speed from the fastest of the timed runs, in Mrays/s: on a shared machine
+ * other load only ever adds time, so the minimum is the steadier figure for a ratio. */
+double variant_fast_mrays(const variant_result *r);
+/* How a measured ratio compares with a slide's claim: within 10% is "as claimed". */
+const char *against_claim(double measured, double claimed, int higher_is_better);
+
 /* Runs the lesson; returns the process exit status: 0 fine, 1 a check failed
  * (invalid tree, hits that differ, or --verify-raster below RASTER_AGREE_MIN),
  * 2 bad usage or input, or no window could be opened. */

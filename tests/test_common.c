@@ -1,6 +1,8 @@
 /* test_common.c - the suite for common/: vector and box math here, the other parts
  * in test_common_*.c (see test_common.h). */
 #include <math.h>
+#include <string.h>
+#include "common/driver.h"
 #include "common/harness.h"
 #include "common/vec.h"
 #include "test_common.h"
@@ -70,6 +72,29 @@ START_TEST(test_harness_median)
 }
 END_TEST
 
+/* What a lesson's after_scene reads from the driver's results: a builder by name,
+ * its speed from the fastest run, and a ratio against a slide's claim. */
+START_TEST(test_driver_result_helpers)
+{
+    variant_result r[2];
+    memset(r, 0, sizeof r);
+    r[0].builder = "sweep";
+    r[1].builder = "median";
+    r[1].mrays = 10.0;
+    r[1].render.median_ms = 4.0;
+    r[1].render.min_ms = 2.0;
+    ck_assert_ptr_eq(variant_find(r, 2, "median"), &r[1]);
+    ck_assert_ptr_null(variant_find(r, 2, "sah"));
+    ck_assert_ptr_null(variant_find(r, 1, "median"));   /* only the first n are looked at */
+    ck_assert(variant_fast_mrays(&r[1]) == 20.0);          /* the rays of a 4 ms median in 2 ms */
+    ck_assert(variant_fast_mrays(&r[0]) == 0.0);           /* not rendered: no speed */
+    ck_assert_str_eq(against_claim(2.1, 2.0, 1), "as claimed");
+    ck_assert_str_eq(against_claim(3.0, 2.0, 1), "better than claimed");
+    ck_assert_str_eq(against_claim(3.0, 2.0, 0), "short of the claim");
+    ck_assert_str_eq(against_claim(1.0, 2.0, 0), "better than claimed");
+}
+END_TEST
+
 TCase *tcase_math(void)
 {
     TCase *tc = tcase_create("math");
@@ -77,6 +102,7 @@ TCase *tcase_math(void)
     tcase_add_test(tc, test_minmax_drop_nan);
     tcase_add_test(tc, test_aabb_grow_union_area);
     tcase_add_test(tc, test_harness_median);
+    tcase_add_test(tc, test_driver_result_helpers);
     return tc;
 }
 

@@ -52,34 +52,12 @@ static int parse_option(int argc, char **argv, int *i)
     return 1;
 }
 
-/* How a measured ratio compares with the slide's: within 10% is "as claimed". */
-static const char *against_claim(double measured, double claimed, int higher_is_better)
-{
-    double q = measured / claimed;
-    if (q >= 0.9 && q <= 1.1) return "as claimed";
-    return (q > 1.1) == (higher_is_better != 0) ? "better than claimed" : "short of the claim";
-}
-
-static const variant_result *find(const variant_result *r, int n, const char *name)
-{
-    for (int k = 0; k < n; k++)
-        if (strcmp(r[k].builder, name) == 0) return &r[k];
-    return NULL;
-}
-
-/* Render speed from the fastest of the timed runs: on a shared machine the other
- * load only ever adds time, so the minimum is the steadier figure for a ratio. */
-static double fast_mrays(const variant_result *r)
-{
-    return r->render.min_ms > 0 ? r->mrays * r->render.median_ms / r->render.min_ms : 0.0;
-}
-
 /* Slide 15, checked: the sweep against both lesson-01 builders on this scene. */
 static void after_scene(const lesson *L, const char *scene, const mesh *m, const variant_result *r, int n)
 {
     static int noted;
     (void)L;
-    const variant_result *s = find(r, n, "sweep");
+    const variant_result *s = variant_find(r, n, "sweep");
     const char *base[2] = { "midpoint", "median" };
     if (!s) return;
     if (m->count < 2) {
@@ -93,17 +71,17 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
         printf("slide 15 on %s (%u triangles; midpoint and median stop at %u per leaf, the sweep at 1):\n", scene,
                m->count, midpoint.max_leaf);
     for (int k = 0; k < 2; k++) {
-        const variant_result *b = find(r, n, base[k]);
+        const variant_result *b = variant_find(r, n, base[k]);
         if (!b) continue;
-        if (!(b->tris_per_ray > 0) || !(s->tris_per_ray > 0) || !(fast_mrays(s) > 0)) {
+        if (!(b->tris_per_ray > 0) || !(s->tris_per_ray > 0) || !(variant_fast_mrays(s) > 0)) {
             printf("  sweep against %-8s n/a: no triangle tested on any ray\n", base[k]);
             continue;
         }
         double tris = s->tris_per_ray / b->tris_per_ray, nodes = s->nodes_per_ray / b->nodes_per_ray;
-        double speed = fast_mrays(s) / fast_mrays(b);
+        double speed = variant_fast_mrays(s) / variant_fast_mrays(b);
         printf("  sweep against %-8s tris/ray x%.2f (%.1f -> %.1f), nodes/ray x%.2f (%.1f -> %.1f), "
                "speed x%.2f (%.2f -> %.2f Mrays/s)\n", base[k], tris, b->tris_per_ray, s->tris_per_ray,
-               nodes, b->nodes_per_ray, s->nodes_per_ray, speed, fast_mrays(b), fast_mrays(s));
+               nodes, b->nodes_per_ray, s->nodes_per_ray, speed, variant_fast_mrays(b), variant_fast_mrays(s));
         if (k == 1)
             printf("  verdict: against the median, triangle tests x%.2f (claim x0.5: %s), "
                    "speed x%.2f (claim ~x2: %s)\n", tris, against_claim(tris, 0.5, 0), speed,

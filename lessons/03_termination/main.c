@@ -56,29 +56,7 @@ static int parse_option(int argc, char **argv, int *i)
     return 1;
 }
 
-static const variant_result *find(const variant_result *r, int n, const char *name)
-{
-    for (int k = 0; k < n; k++)
-        if (strcmp(r[k].builder, name) == 0) return &r[k];
-    return NULL;
-}
-
-/* How a measured ratio compares with the slide's: within 10% is "as claimed". */
-static const char *against_claim(double measured, double claimed, int higher_is_better)
-{
-    double q = measured / claimed;
-    if (q >= 0.9 && q <= 1.1) return "as claimed";
-    return (q > 1.1) == (higher_is_better != 0) ? "better than claimed" : "short of the claim";
-}
-
 static double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
-
-/* Render speed from the fastest of the timed runs: on a shared machine the other
- * load only ever adds time, so the minimum is the steadier figure for a ratio. */
-static double fast_mrays(const variant_result *r)
-{
-    return r->render.min_ms > 0 ? r->mrays * r->render.median_ms / r->render.min_ms : 0.0;
-}
 
 /* One line: builder a against builder b on the per-ray counters and speed. */
 static void compare(const variant_result *a, const variant_result *b)
@@ -86,7 +64,7 @@ static void compare(const variant_result *a, const variant_result *b)
     printf("  %-12s against %-12s nodes x%.2f, SAH x%.2f, nodes/ray x%.2f, tris/ray x%.2f, speed x%.2f\n",
            a->builder, b->builder, ratio(a->metrics.nodes, b->metrics.nodes), ratio(a->metrics.sah, b->metrics.sah),
            ratio(a->nodes_per_ray, b->nodes_per_ray), ratio(a->tris_per_ray, b->tris_per_ray),
-           ratio(fast_mrays(a), fast_mrays(b)));
+           ratio(variant_fast_mrays(a), variant_fast_mrays(b)));
 }
 
 static void after_scene(const lesson *L, const char *scene, const mesh *m, const variant_result *r, int n)
@@ -100,8 +78,8 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
             if (mt->leaf_hist[i]) printf(" %d:%u", i, mt->leaf_hist[i]);
         printf("\n");
     }
-    const variant_result *one = find(r, n, "sweep"), *fixed = find(r, n, max_name);
-    const variant_result *sah = find(r, n, "sweep-sah"), *med = find(r, n, "median");
+    const variant_result *one = variant_find(r, n, "sweep"), *fixed = variant_find(r, n, max_name);
+    const variant_result *sah = variant_find(r, n, "sweep-sah"), *med = variant_find(r, n, "median");
     if (!one || !fixed || !sah || !med) return;
     if (m->count < 2) {
         printf("termination on %s: n/a (%u triangle%s: every builder makes the same single leaf)\n", scene,
@@ -112,15 +90,15 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
            scene);
     compare(sah, one);
     compare(sah, fixed);
-    if (fast_mrays(sah) > 0 && fast_mrays(fixed) > 0)
+    if (variant_fast_mrays(sah) > 0 && variant_fast_mrays(fixed) > 0)
         printf("  verdict: SAH termination renders x%.2f as fast as leaves of at most %u, with x%.2f the nodes\n",
-               ratio(fast_mrays(sah), fast_mrays(fixed)), max_leaf, ratio(sah->metrics.nodes, fixed->metrics.nodes));
+               ratio(variant_fast_mrays(sah), variant_fast_mrays(fixed)), max_leaf, ratio(sah->metrics.nodes, fixed->metrics.nodes));
     printf("slide 15 on %s with the same leaf rule (median and %s: at most %u per leaf):\n", scene, fixed->builder,
            max_leaf);
     compare(fixed, med);
     compare(sah, med);
-    if (med->tris_per_ray > 0 && fixed->tris_per_ray > 0 && fast_mrays(fixed) > 0) {
-        double tris = ratio(fixed->tris_per_ray, med->tris_per_ray), speed = ratio(fast_mrays(fixed), fast_mrays(med));
+    if (med->tris_per_ray > 0 && fixed->tris_per_ray > 0 && variant_fast_mrays(fixed) > 0) {
+        double tris = ratio(fixed->tris_per_ray, med->tris_per_ray), speed = ratio(variant_fast_mrays(fixed), variant_fast_mrays(med));
         printf("  verdict: against the median, triangle tests x%.2f (claim x0.5: %s), speed x%.2f (claim ~x2: %s)\n",
                tris, against_claim(tris, 0.5, 0), speed, against_claim(speed, 2.0, 1));
     } else {
