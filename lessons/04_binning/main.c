@@ -74,17 +74,10 @@ static int parse_option(int argc, char **argv, int *i)
 static plot excess_plot;
 static struct { double excess_sum, time_sum; int n; } across[NK];
 
-static const variant_result *find(const variant_result *r, int n, const char *name)
-{
-    for (int k = 0; k < n; k++)
-        if (strcmp(r[k].builder, name) == 0) return &r[k];
-    return NULL;
-}
-
 static void after_scene(const lesson *L, const char *scene, const mesh *m, const variant_result *r, int n)
 {
     (void)L;
-    const variant_result *ref = find(r, n, "sweep-sah");
+    const variant_result *ref = variant_find(r, n, "sweep-sah");
     if (!ref || ref->metrics.sah <= 0.0) return;
     double fastest = INFINITY;
     for (int k = 0; k < n; k++)
@@ -155,22 +148,22 @@ static void summary(void)
 
 int main(int argc, char **argv)
 {
+    /* Only the bin count is set here: build_binned_driver takes the SAH constants and
+     * the thread count from the command line at each build. */
     for (int q = 0; q < NK; q++) {
-        binned[q].sah = SAH_DEFAULT;
         binned[q].bins = bins_of[q];
-        binned[q].threads = 1;
         snprintf(names[q], sizeof names[q], "K%d", bins_of[q]);
     }
-    /* --bins K is needed before lesson_main runs the scenes: look for it now. */
-    for (int i = 1; i + 1 < argc; i++)
-        if (!strcmp(argv[i], "--bins")) one_k = atoi(argv[i + 1]);
+    /* --bins K decides the builders, which lesson_main needs before it parses the
+     * command line: read it now with the same parser (a bad value is left for
+     * lesson_main to report). */
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "--bins") && parse_option(argc, argv, &i) < 0) one_k = 0;
     int nv = 0;
     static char one_name[16];
     static binned_options one;
-    if (one_k >= BINS_MIN && one_k <= BINS_MAX) {
-        one.sah = SAH_DEFAULT;
+    if (one_k > 0) {
         one.bins = one_k;
-        one.threads = 1;
         snprintf(one_name, sizeof one_name, "K%d", one_k);
         variants[nv++] = (lesson_variant){ one_name, build_binned_driver, &one, 0 };
     } else {
