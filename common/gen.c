@@ -108,10 +108,25 @@ static void pick_grid(uint64_t count, const grid_rule *g, uint32_t *pa, uint32_t
  * (so thin that it is nearly a segment) is drawn again, at most a few times. */
 static float clamp1(float x) { return f_max(-1.0f, f_min(1.0f, x)); }
 
+/* C leaves the order in which a call's arguments are evaluated open, so two draws
+ * never share one call here: each has its own statement. The draws go z, y, x (and
+ * a triangle's vertices v2, v1, v0), the order gcc gave the earlier form, so the
+ * scenes, and the figures measured on them, stayed the same. */
 static vec3 jitter(rng *r, vec3 c, float h)
 {
-    return v3(clamp1(c.x + rng_range(r, -h, h)), clamp1(c.y + rng_range(r, -h, h)),
-              clamp1(c.z + rng_range(r, -h, h)));
+    float z = clamp1(c.z + rng_range(r, -h, h));
+    float y = clamp1(c.y + rng_range(r, -h, h));
+    float x = clamp1(c.x + rng_range(r, -h, h));
+    return v3(x, y, z);
+}
+
+/* A point uniform in the box [lo, hi] (draws z, y, x; see jitter). */
+static vec3 uniform_in_box(rng *r, vec3 lo, vec3 hi)
+{
+    float z = rng_range(r, lo.z, hi.z);
+    float y = rng_range(r, lo.y, hi.y);
+    float x = rng_range(r, lo.x, hi.x);
+    return v3(x, y, z);
 }
 
 int gen_random(mesh *m, uint32_t count, uint64_t seed)
@@ -122,10 +137,11 @@ int gen_random(mesh *m, uint32_t count, uint64_t seed)
     float h = (float)(0.6 * pow((double)count, -1.0 / 3.0));
     float lim = 1.0f - h;
     for (uint32_t i = 0; i < count; i++) {
-        vec3 c = v3(rng_range(&r, -lim, lim), rng_range(&r, -lim, lim), rng_range(&r, -lim, lim));
+        vec3 c = uniform_in_box(&r, v3(-lim, -lim, -lim), v3(lim, lim, lim));
         tri t;
         for (int attempt = 0; ; attempt++) {
-            t = make_tri(jitter(&r, c, h), jitter(&r, c, h), jitter(&r, c, h));
+            vec3 p2 = jitter(&r, c, h), p1 = jitter(&r, c, h), p0 = jitter(&r, c, h);
+            t = make_tri(p0, p1, p2);
             if (tri_area2(t.v0, t.v1, t.v2) > 0.01 * (double)h * h || attempt == 8) break;
         }
         m->tris[i] = t;
@@ -314,8 +330,11 @@ int gen_coplanar(mesh *m, uint32_t count, uint64_t seed)
         tri t;
         for (int attempt = 0; ; attempt++) {
             vec3 p[3];
-            for (int k = 0; k < 3; k++)
-                p[k] = v3(clamp1(cx + rng_range(&r, -h, h)), clamp1(cy + rng_range(&r, -h, h)), 0.0f);
+            for (int k = 0; k < 3; k++) {
+                float y = clamp1(cy + rng_range(&r, -h, h));     /* y, then x: see jitter */
+                float x = clamp1(cx + rng_range(&r, -h, h));
+                p[k] = v3(x, y, 0.0f);
+            }
             t = make_tri(p[0], p[1], p[2]);
             if (tri_area2(t.v0, t.v1, t.v2) > 0.01 * (double)h * h || attempt == 8) break;
         }

@@ -1,5 +1,8 @@
 /* rng.h - a small seeded generator (PCG32, O'Neill 2014), so every scene, test and
- * benchmark is the same on every run and every machine. */
+ * benchmark is the same on every run and every machine. And with every compiler, as
+ * long as two draws are never arguments of one call or operands of one operator:
+ * C leaves their order open (gcc and clang differ), so each draw is a statement or
+ * a declarator of its own. */
 #ifndef PBVH_RNG_H
 #define PBVH_RNG_H
 

@@ -208,8 +208,10 @@ static int make_identical(stiff_input *in, int variant)
     snprintf(in->label, sizeof in->label, "%u copies", n);
     in->max_depth = 2 * 10 + 2;
     const tri *t = &in->m.tris[0];
-    for (int i = 0; i < 400; i++)
-        if (add_aimed(in, &g, tri_point(&g, t, i % 4), rng_range(&g, 0.1f, 3.0f), 0)) return -1;
+    for (int i = 0; i < 400; i++) {
+        float dist = rng_range(&g, 0.1f, 3.0f);
+        if (add_aimed(in, &g, tri_point(&g, t, i % 4), dist, 0)) return -1;
+    }
     return add_generic(in, &g, 200);
 }
 
@@ -685,11 +687,14 @@ static int make_deep(stiff_input *in, int variant)
     for (uint32_t i = 0; i < in->m.count; i++) {
         const tri *t = &in->m.tris[i];
         float size = v3_length(v3_sub(t->v1, t->v0));
-        for (int kind = 0; kind < 4; kind++)
-            if (add_aimed(in, &g, tri_point(&g, t, kind), size * rng_range(&g, 0.5f, 4.0f), 0)) return -1;
+        for (int kind = 0; kind < 4; kind++) {
+            float dist = size * rng_range(&g, 0.5f, 4.0f);
+            if (add_aimed(in, &g, tri_point(&g, t, kind), dist, 0)) return -1;
+        }
     }
     for (int i = 0; i < 50; i++) {      /* along the chain, through all of it */
-        vec3 o = v3(-1.0f, rng_range(&g, -0.5f, 0.5f), rng_range(&g, -0.5f, 0.5f));
+        float z = rng_range(&g, -0.5f, 0.5f), y = rng_range(&g, -0.5f, 0.5f);
+        vec3 o = v3(-1.0f, y, z);
         if (stiff_add_ray(in, o, v3(1, 0, i % 2 ? 0.0f : 1e-3f), 0)) return -1;
     }
     return add_generic(in, &g, 100);
@@ -721,7 +726,11 @@ static int make_binning(stiff_input *in, int variant)
         }
         vec3 top = v3_add(hi, v3(0.05f, 0.05f, 0.05f));
         for (int i = 0; i < 80; i++) {
-            vec3 s = i < 40 ? v3(0, 0, 0) : v3(0, -rng_float(&g) * 0.4f, -rng_float(&g) * 1.5f);
+            vec3 s = v3(0, 0, 0);
+            if (i >= 40) {
+                float z = -rng_float(&g) * 1.5f, y = -rng_float(&g) * 0.4f;
+                s = v3(0, y, z);
+            }
             tl_push(&l, v3_add(top, v3_add(s, v3(-0.02f, 0, 0))), v3_add(top, v3_add(s, v3(0.01f, 0.03f, 0))),
                     v3_add(top, v3_add(s, v3(0.01f, -0.03f, 0.01f))));
         }
@@ -750,7 +759,8 @@ static int make_binning(stiff_input *in, int variant)
     } else {
         const float u = 0x1p-149f;       /* the smallest subnormal */
         for (int i = 0; i < 300; i++) {
-            vec3 a = v3(u * (float)(rng_u32(&g) % 8), u * (float)(rng_u32(&g) % 8), u * (float)(rng_u32(&g) % 8));
+            float z = u * (float)(rng_u32(&g) % 8), y = u * (float)(rng_u32(&g) % 8), x = u * (float)(rng_u32(&g) % 8);
+            vec3 a = v3(x, y, z);
             vec3 b = v3_add(a, v3(u * (float)(rng_u32(&g) % 3), u, 0)), c = v3_add(a, v3(0, u * (float)(rng_u32(&g) % 3), u));
             tl_push(&l, a, b, c);
         }

@@ -76,7 +76,8 @@ START_TEST(test_bin_index_in_range)
             }
     /* Two centroids one float apart, anywhere: the smallest extents there are. */
     for (int rep = 0; rep < 2000; rep++) {
-        float a = (float)((rng_float(&r) - 0.5) * pow(10.0, (double)(rng_u32(&r) % 60) - 30.0));
+        double mant = rng_float(&r) - 0.5, scale = pow(10.0, (double)(rng_u32(&r) % 60) - 30.0);
+        float a = (float)(mant * scale);
         float pair[2] = { a, nextafterf(a, INFINITY) };
         check_bins(pair, 2, ks[rep % NKS]);
     }
@@ -241,8 +242,9 @@ static void make_grid_centroids(mesh *m, uint32_t n, uint64_t seed)
     }
     for (uint32_t i = 0; i < n; i++) {
         vec3 c = v3((float)perm[0][i], (float)perm[1][i], (float)perm[2][i]);
-        vec3 d1 = v3(rng_range(&r, -2, 2), rng_range(&r, -2, 2), rng_range(&r, -2, 2));
-        vec3 d2 = v3(rng_range(&r, -2, 2), rng_range(&r, -2, 2), rng_range(&r, -2, 2));
+        float z1 = rng_range(&r, -2, 2), y1 = rng_range(&r, -2, 2), x1 = rng_range(&r, -2, 2);
+        float z2 = rng_range(&r, -2, 2), y2 = rng_range(&r, -2, 2), x2 = rng_range(&r, -2, 2);
+        vec3 d1 = v3(x1, y1, z1), d2 = v3(x2, y2, z2);
         m->tris[i].v0 = v3_add(c, d1);
         m->tris[i].v1 = v3_add(c, d2);
         m->tris[i].v2 = v3_sub(c, v3_add(d1, d2));

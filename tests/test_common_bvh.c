@@ -131,10 +131,13 @@ START_TEST(test_pair_entry_equals_slab)
             }
         pair[0].left_first = rng_u32(&g); pair[0].tri_count = rng_u32(&g);
         pair[1].left_first = 0x7fc00001u; pair[1].tri_count = 1;       /* NaN bits, a subnormal */
-        vec3 o = v3(stiff ? pair[0].bmin[0] : rng_range(&g, -3, 3), stiff ? pick(&g, coords, 9) : rng_range(&g, -3, 3),
-               stiff ? pair[1].bmax[2] : rng_range(&g, -3, 3));
-        vec3 d = v3(stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1), stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1),
-               stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1));
+        float oz = stiff ? pair[1].bmax[2] : rng_range(&g, -3, 3);
+        float oy = stiff ? pick(&g, coords, 9) : rng_range(&g, -3, 3);
+        float ox = stiff ? pair[0].bmin[0] : rng_range(&g, -3, 3);
+        float dz = stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1);
+        float dy = stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1);
+        float dx = stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1);
+        vec3 o = v3(ox, oy, oz), d = v3(dx, dy, dz);
         if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) d.y = 1.0f;
         ray r = ray_make(o, d);
         float tmax = stiff ? pick(&g, tmaxes, 5) : rng_range(&g, 0, 4);
@@ -169,8 +172,10 @@ START_TEST(test_finish_leaf_order_and_pairs)
     rng g = rng_seed(17);
     aabb box = mesh_bounds(m);
     for (int k = 0; k < 2000; k++) {
-        vec3 o = v3(rng_range(&g, box.min.x, box.max.x), rng_range(&g, box.min.y, box.max.y), rng_range(&g, box.min.z, box.max.z));
-        vec3 d = v3(rng_range(&g, -1, 1), rng_range(&g, -1, 1), rng_range(&g, -1, 1));
+        float oz = rng_range(&g, box.min.z, box.max.z), oy = rng_range(&g, box.min.y, box.max.y);
+        float ox = rng_range(&g, box.min.x, box.max.x);
+        float dz = rng_range(&g, -1, 1), dy = rng_range(&g, -1, 1), dx = rng_range(&g, -1, 1);
+        vec3 o = v3(ox, oy, oz), d = v3(dx, dy, dz);
         ray r = ray_make(o, d);
         hit with = hit_none(INFINITY), without = hit_none(INFINITY);
         bvh_intersect(&b, m, &r, TRI_WATERTIGHT, &with, NULL);

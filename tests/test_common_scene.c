@@ -238,6 +238,34 @@ START_TEST(test_builtin_deterministic)
 }
 END_TEST
 
+/* FNV-1a over the bytes of a mesh's triangles. */
+static uint64_t mesh_hash(const mesh *m)
+{
+    const unsigned char *c = (const unsigned char *)m->tris;
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t i = 0; i < (size_t)m->count * sizeof(tri); i++) { h ^= c[i]; h *= 1099511628211ULL; }
+    return h;
+}
+
+/* The same triangles with every compiler: the seeded generators draw in an order C
+ * fixes (rng.h). The hashes are what gcc 12 and clang 14 both gave; a generator
+ * that made two draws in one call's arguments gave other triangles under clang. */
+START_TEST(test_builtin_same_everywhere)
+{
+    static const struct { int (*gen)(mesh *, uint32_t, uint64_t); const char *name; uint64_t hash; } golden[] = {
+        { gen_random, "random", 0x2160aadd45cebbcbULL },
+        { gen_coplanar, "coplanar", 0x95af2323d50c5fc7ULL },
+    };
+    for (size_t k = 0; k < sizeof golden / sizeof golden[0]; k++) {
+        mesh m;
+        ck_assert_int_eq(golden[k].gen(&m, 3000, 42), 0);
+        ck_assert_msg(mesh_hash(&m) == golden[k].hash, "%s:3000:42 has other triangles than gcc and clang gave",
+                      golden[k].name);
+        mesh_free(&m);
+    }
+}
+END_TEST
+
 static void check_closed_surface(int (*gen)(mesh *, uint32_t, uint64_t), const char *name,
                                  double volume)
 {
@@ -708,6 +736,7 @@ TCase *tcase_scene(void)
     tcase_add_test(tc, test_builtin_defaults);
     tcase_add_test(tc, test_builtin_small_counts);
     tcase_add_test(tc, test_builtin_deterministic);
+    tcase_add_test(tc, test_builtin_same_everywhere);
     tcase_add_test(tc, test_sphere_closed);
     tcase_add_test(tc, test_torus_closed);
     tcase_add_test(tc, test_coplanar_exact);

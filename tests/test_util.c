@@ -55,7 +55,8 @@ const char *write_temp_text(const char *name, const char *text)
 static vec3 random_direction(rng *g)
 {
     for (;;) {
-        vec3 d = v3(rng_range(g, -1, 1), rng_range(g, -1, 1), rng_range(g, -1, 1));
+        float z = rng_range(g, -1, 1), y = rng_range(g, -1, 1), x = rng_range(g, -1, 1);
+        vec3 d = v3(x, y, z);
         float l = v3_dot(d, d);
         if (l > 1e-4f && l <= 1.0f) return v3_scale(d, 1.0f / sqrtf(l));
     }
@@ -87,7 +88,8 @@ unsigned long bvh_differ_from_brute(const bvh *b, const mesh *m, tri_test test, 
     if (!(v3_length(ext) > 0)) ext = v3(1, 1, 1);
     unsigned long bad = 0;
     for (int i = 0; i < nrays; i++) {
-        vec3 o = v3_add(lo, v3_mul(v3(rng_float(&g), rng_float(&g), rng_float(&g)), v3_scale(ext, 2.0f)));
+        float z = rng_float(&g), y = rng_float(&g), x = rng_float(&g);
+        vec3 o = v3_add(lo, v3_mul(v3(x, y, z), v3_scale(ext, 2.0f)));
         vec3 d = random_direction(&g);
         if (m->count > 0 && i % 4 == 0) {
             vec3 target = m->centroids[rng_u32(&g) % m->count];

@@ -137,7 +137,11 @@ static ray_in *random_rays(const mesh *m, size_t n, uint64_t seed)
     aabb b = mesh_bounds(m);
     rng g = rng_seed(seed);
     for (size_t i = 0; i < n; i++) {
-        r[i].o = v3(rng_range(&g, b.min.x, b.max.x), rng_range(&g, b.min.y, b.max.y), rng_range(&g, b.min.z, b.max.z));
+        /* One draw per statement, z first (the order gcc gave the earlier one-call form,
+         * which C leaves open): the same rays with every compiler. */
+        float oz = rng_range(&g, b.min.z, b.max.z), oy = rng_range(&g, b.min.y, b.max.y);
+        float ox = rng_range(&g, b.min.x, b.max.x);
+        r[i].o = v3(ox, oy, oz);
         float z = rng_range(&g, -1.0f, 1.0f), phi = rng_range(&g, 0.0f, 6.2831853f), s = sqrtf(1.0f - z * z);
         r[i].d = v3(s * cosf(phi), s * sinf(phi), z);
     }
@@ -470,34 +474,33 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
     per_ray_counts(b, m, rays, n, &nodes, &tris);
     hit *ours = malloc(n * sizeof *ours), *moller = malloc(n * sizeof *moller);
     our_trace tw = { b, m, rays, n, TRI_WATERTIGHT, ours }, tm = { b, m, rays, n, TRI_MOLLER, moller };
+    hit *theirs = NULL, *theirs_sse2 = NULL;
 #ifdef HAVE_EMBREE
-    hit *theirs = malloc(n * sizeof *theirs), *theirs_sse2 = malloc(n * sizeof *theirs_sse2);
+    theirs = malloc(n * sizeof *theirs);
+    theirs_sse2 = malloc(n * sizeof *theirs_sse2);
     embree_trace te = { *(const RTCScene *)emb, rays, n, theirs };
     embree_trace te2 = { *(const RTCScene *)emb_sse2, rays, n, theirs_sse2 };
     trace_times t = time_traces(&tw, &tm, run_embree_trace, &te, &te2);
-    double mw = mrays_per_s((double)n, t.ours_wt), mm = mrays_per_s((double)n, t.ours_mt);
-    double me = mrays_per_s((double)n, t.theirs), me2 = mrays_per_s((double)n, t.theirs_sse2);
-    size_t disagree, wrong[3], graze[3];
-    size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8.2f %7.2f %7.2f %8.2f %7.2f %8zu %8zu %5zu/%-4zu %5zu/%-4zu "
-           "%5zu/%-4zu\n",
-           scene, what, n, nodes, tris, mw, mm, me, t.wt_ratio, t.mt_ratio, me2, t.wt_ratio_sse2, disagree, checked,
-           wrong[0], graze[0], wrong[1], graze[1], wrong[2], graze[2]);
-    if (wrong[0] > 0) *fail = 1;
-    free(theirs);
-    free(theirs_sse2);
 #else
     (void)emb;
     (void)emb_sse2;
     trace_times t = time_traces(&tw, &tm, NULL, NULL, NULL);
-    double mw = mrays_per_s((double)n, t.ours_wt), mm = mrays_per_s((double)n, t.ours_mt);
-    size_t disagree, wrong[3], graze[3];
-    size_t checked = count_wrong(m, rays, n, ours, moller, NULL, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f %8s %7s %7s %8s %7s %8zu %8zu %5zu/%-4zu %5zu/%-4zu %10s\n", scene,
-           what, n, nodes, tris, mw, mm, "-", "-", "-", "-", "-", disagree, checked, wrong[0], graze[0], wrong[1],
-           graze[1], "-");
-    if (wrong[0] > 0) *fail = 1;
 #endif
+    size_t disagree, wrong[3], graze[3];
+    size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
+    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
+           mrays_per_s((double)n, t.ours_mt));
+    if (theirs)
+        printf("%8.2f %7.2f %7.2f %8.2f %7.2f ", mrays_per_s((double)n, t.theirs), t.wt_ratio, t.mt_ratio,
+               mrays_per_s((double)n, t.theirs_sse2), t.wt_ratio_sse2);
+    else
+        printf("%8s %7s %7s %8s %7s ", "-", "-", "-", "-", "-");
+    printf("%8zu %8zu %5zu/%-4zu %5zu/%-4zu ", disagree, checked, wrong[0], graze[0], wrong[1], graze[1]);
+    if (theirs) printf("%5zu/%-4zu\n", wrong[2], graze[2]);
+    else printf("%10s\n", "-");
+    if (wrong[0] > 0) *fail = 1;
+    free(theirs);
+    free(theirs_sse2);
     free(ours);
     free(moller);
 }
