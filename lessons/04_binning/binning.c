@@ -260,7 +260,7 @@ void binned_build_subtree(binned_build *B, binned_task t, bin_set *bins)
     for (;;) {
         binned_task kids[2];
         if (binned_split_task(B, &t, bins, kids)) {
-            if (B->share && B->b->nodes[kids[1].node].tri_count >= B->share_min) B->share(B, kids[1]);
+            if (B->share && B->b->nodes[kids[1].node].tri_count >= SHARE_MIN) B->share(B, kids[1]);
             else stack[sp++] = kids[1];
             t = kids[0];
             continue;
@@ -313,7 +313,7 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
     r->tri_count = n;
     b->tri_count = n;
     b->nodes_used = 1;
-    binned_build B = { b, refs, o->bins, o->sah, NULL, 0, NULL };
+    binned_build B = { b, refs, o->bins, o->sah, NULL, NULL };
     if (threads > 1) {
         binned_build_threads(&B, root, threads);
     } else {

@@ -181,7 +181,6 @@ struct binned_build {
      * other. Otherwise children go to reserved slots, and a task large enough to be
      * worth it is handed to share() instead of being built here. */
     void (*share)(binned_build *B, binned_task t);
-    uint32_t share_min;
     void *pool;
 };
 

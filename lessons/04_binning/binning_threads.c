@@ -14,7 +14,7 @@
  * result is the one-thread tree, byte for byte (tests/test_04_binning.c checks).
  *
  * Work is shared through a pool: a thread keeps building its task depth first,
- * and puts any child of at least share_min triangles into the pool for whoever is
+ * and puts any child of at least SHARE_MIN triangles into the pool for whoever is
  * idle. The first split (the root's binning, N triangles on one thread) is the part
  * that cannot be shared. */
 #include <assert.h>
@@ -25,7 +25,7 @@
 typedef struct {
     pthread_mutex_t lock;
     pthread_cond_t wake;
-    binned_task *tasks;         /* at most N / share_min + 1 at a time: they are disjoint */
+    binned_task *tasks;         /* at most N / SHARE_MIN + 1 at a time: they are disjoint */
     uint32_t n;
     int busy;                   /* threads building a task */
 } pool;
@@ -142,8 +142,7 @@ void binned_build_threads(binned_build *B, binned_task root, int threads)
 {
     pool P;
     uint32_t n = B->b->nodes[root.node].tri_count;
-    B->share_min = SHARE_MIN;
-    P.tasks = malloc(((size_t)n / B->share_min + 2) * sizeof *P.tasks);
+    P.tasks = malloc(((size_t)n / SHARE_MIN + 2) * sizeof *P.tasks);
     if (!P.tasks) {                             /* no pool: build on this thread */
         bin_set bins;
         bin_set_clear(&bins);
