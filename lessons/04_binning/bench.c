@@ -443,20 +443,21 @@ static double time_ms(void (*fn)(void *), void *ctx)
     return now_ms() - t0;
 }
 
-/* emb runs Embree's trace on ectx (its default device) and on ectx2 (SSE2 only);
- * NULL leaves Embree out. */
+/* emb runs Embree's trace on ectx (its default device) and on ectx2 (SSE2 only,
+ * NULL when that device could not be made); emb NULL leaves Embree out. */
 static trace_times time_traces(our_trace *tw, our_trace *tm, void (*emb)(void *), void *ectx, void *ectx2)
 {
     double w[TRACE_ROUNDS], mo[TRACE_ROUNDS], e[TRACE_ROUNDS], rw[TRACE_ROUNDS], rm[TRACE_ROUNDS];
     double e2[TRACE_ROUNDS], rw2[TRACE_ROUNDS];
     run_our_trace(tw);                               /* warm-up */
     run_our_trace(tm);
-    if (emb) { emb(ectx); emb(ectx2); }
+    if (emb) emb(ectx);
+    if (emb && ectx2) emb(ectx2);
     for (int k = 0; k < TRACE_ROUNDS; k++) {
         w[k] = time_ms(run_our_trace, tw);
         mo[k] = time_ms(run_our_trace, tm);
         e[k] = emb ? time_ms(emb, ectx) : 0.0;
-        e2[k] = emb ? time_ms(emb, ectx2) : 0.0;
+        e2[k] = emb && ectx2 ? time_ms(emb, ectx2) : 0.0;
         rw[k] = e[k] / w[k];
         rm[k] = e[k] / mo[k];
         rw2[k] = e2[k] / w[k];
@@ -477,10 +478,13 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
     hit *theirs = NULL, *theirs_sse2 = NULL;
 #ifdef HAVE_EMBREE
     theirs = malloc(n * sizeof *theirs);
-    theirs_sse2 = malloc(n * sizeof *theirs_sse2);
-    embree_trace te = { *(const RTCScene *)emb, rays, n, theirs };
-    embree_trace te2 = { *(const RTCScene *)emb_sse2, rays, n, theirs_sse2 };
-    trace_times t = time_traces(&tw, &tm, run_embree_trace, &te, &te2);
+    embree_trace te = { *(const RTCScene *)emb, rays, n, theirs }, te2 = te;
+    if (emb_sse2) {
+        theirs_sse2 = malloc(n * sizeof *theirs_sse2);
+        te2.s = *(const RTCScene *)emb_sse2;
+        te2.hits = theirs_sse2;
+    }
+    trace_times t = time_traces(&tw, &tm, run_embree_trace, &te, emb_sse2 ? &te2 : NULL);
 #else
     (void)emb;
     (void)emb_sse2;
@@ -490,11 +494,10 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
     size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
     printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
            mrays_per_s((double)n, t.ours_mt));
-    if (theirs)
-        printf("%8.2f %7.2f %7.2f %8.2f %7.2f ", mrays_per_s((double)n, t.theirs), t.wt_ratio, t.mt_ratio,
-               mrays_per_s((double)n, t.theirs_sse2), t.wt_ratio_sse2);
-    else
-        printf("%8s %7s %7s %8s %7s ", "-", "-", "-", "-", "-");
+    if (theirs) printf("%8.2f %7.2f %7.2f ", mrays_per_s((double)n, t.theirs), t.wt_ratio, t.mt_ratio);
+    else printf("%8s %7s %7s ", "-", "-", "-");
+    if (theirs_sse2) printf("%8.2f %7.2f ", mrays_per_s((double)n, t.theirs_sse2), t.wt_ratio_sse2);
+    else printf("%8s %7s ", "-", "-");
     printf("%8zu %8zu %5zu/%-4zu %5zu/%-4zu ", disagree, checked, wrong[0], graze[0], wrong[1], graze[1]);
     if (theirs) printf("%5zu/%-4zu\n", wrong[2], graze[2]);
     else printf("%10s\n", "-");
@@ -516,12 +519,16 @@ int main(int argc, char **argv)
         for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
 #ifdef HAVE_EMBREE
     /* Embree picks its kernels at run time from what the processor has; the second
-     * device is held to SSE2, the instruction set of our traversal (pair_entry). */
+     * device is held to SSE2, the instruction set of our traversal (pair_entry). An
+     * Embree without SSE2 kernels (not built for x86) leaves that column out. */
     RTCDevice dev = rtcNewDevice("threads=1"), dev_sse2 = rtcNewDevice("threads=1,isa=sse2");
-    if (!dev || !dev_sse2) { fprintf(stderr, "rtcNewDevice failed\n"); return 1; }
-    printf("Embree %s: device threads=1, RTC_BUILD_QUALITY_MEDIUM; processor: AVX2 %s, AVX-512 %s\n",
-           RTC_VERSION_STRING, __builtin_cpu_supports("avx2") ? "yes" : "no",
+    if (!dev) { fprintf(stderr, "rtcNewDevice failed\n"); return 1; }
+    printf("Embree %s: device threads=1, RTC_BUILD_QUALITY_MEDIUM", RTC_VERSION_STRING);
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+    printf("; processor: AVX2 %s, AVX-512 %s", __builtin_cpu_supports("avx2") ? "yes" : "no",
            __builtin_cpu_supports("avx512f") ? "yes" : "no");
+#endif
+    printf("%s\n", dev_sse2 ? "" : "; no SSE2-only device (isa=sse2 refused)");
 #else
     printf("Embree: not available (build with -DHAVE_EMBREE and -lembree3; see the header); ours only, and\n"
            "\"disagree\" compares our two triangle tests with each other\n");
@@ -595,17 +602,17 @@ int main(int argc, char **argv)
         ray_in *prim = primary_rays(m, 1024, 1024), *rnd = random_rays(m, 1000000, 99);
         const void *emb = NULL, *emb_sse2 = NULL;
 #ifdef HAVE_EMBREE
-        RTCScene s = embree_scene(dev, m), s2 = embree_scene(dev_sse2, m);
+        RTCScene s = embree_scene(dev, m), s2 = dev_sse2 ? embree_scene(dev_sse2, m) : NULL;
         rtcCommitScene(s);
-        rtcCommitScene(s2);
+        if (s2) rtcCommitScene(s2);
         emb = &s;
-        emb_sse2 = &s2;
+        emb_sse2 = s2 ? &s2 : NULL;
 #endif
         trace_report(tag, "primary", &all[si].tree, m, prim, (size_t)1024 * 1024, emb, emb_sse2, &fail);
         trace_report(tag, "random", &all[si].tree, m, rnd, 1000000, emb, emb_sse2, &fail);
 #ifdef HAVE_EMBREE
         rtcReleaseScene(s);
-        rtcReleaseScene(s2);
+        if (s2) rtcReleaseScene(s2);
 #endif
         free(prim);
         free(rnd);
@@ -628,7 +635,7 @@ int main(int argc, char **argv)
         if (all[si].ok) { bvh_free(&all[si].tree); scene_free(&all[si].s); }
 #ifdef HAVE_EMBREE
     rtcReleaseDevice(dev);
-    rtcReleaseDevice(dev_sse2);
+    if (dev_sse2) rtcReleaseDevice(dev_sse2);
 #endif
     return fail;
 }
