@@ -14,7 +14,7 @@
  *      uniform directions); Mrays/s, the ratio to Embree, and how many answers are
  *      wrong against the double-precision reference (see count_wrong). Embree runs
  *      twice: as it comes, with the kernels it picks for the processor (with AVX2 or
- *      AVX-512, 8 boxes per node: verbose=2 in its device config prints the choice),
+ *      AVX-512, 8 boxes per node: --embree-verbose prints the choice),
  *      and held to SSE2 ("isa=sse2", 4 boxes per node), the instruction set of our
  *      2-box test.
  * Timings are medians of REPS rounds after a warm-up (the clock of harness.h), and in
@@ -24,7 +24,8 @@
  * -DHAVE_EMBREE) the Embree columns say so and the rest still runs.
  * Run:     make bench (libembree-dev is looked for when build/config.mk is written;
  *          remove that file after installing it), or
- *          build/bench_04_binning SCENE... for other scenes (any scene name or file)
+ *          build/bench_04_binning SCENE... for other scenes (any scene name or file);
+ *          --embree-verbose lets Embree print the kernels it picks (verbose=2)
  * Slides:  28-32 (binning, its speed). */
 #include <math.h>
 #include <stdio.h>
@@ -514,14 +515,19 @@ int main(int argc, char **argv)
     /* Scenes named on the command line replace the default set. */
     const char *scenes[MAX_SCENES];
     int NSCENES = 0;
-    for (int i = 1; i < argc && NSCENES < MAX_SCENES; i++) scenes[NSCENES++] = argv[i];
+    int embree_verbose = 0;     /* --embree-verbose: Embree prints the kernels it picked */
+    for (int i = 1; i < argc && NSCENES < MAX_SCENES; i++) {
+        if (strcmp(argv[i], "--embree-verbose") == 0) embree_verbose = 1;
+        else scenes[NSCENES++] = argv[i];
+    }
     if (NSCENES == 0)
         for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
 #ifdef HAVE_EMBREE
     /* Embree picks its kernels at run time from what the processor has; the second
      * device is held to SSE2, the instruction set of our traversal (pair_entry). An
      * Embree without SSE2 kernels (not built for x86) leaves that column out. */
-    RTCDevice dev = rtcNewDevice("threads=1"), dev_sse2 = rtcNewDevice("threads=1,isa=sse2");
+    RTCDevice dev = rtcNewDevice(embree_verbose ? "threads=1,verbose=2" : "threads=1");
+    RTCDevice dev_sse2 = rtcNewDevice(embree_verbose ? "threads=1,isa=sse2,verbose=2" : "threads=1,isa=sse2");
     if (!dev) { fprintf(stderr, "rtcNewDevice failed\n"); return 1; }
     printf("Embree %s: device threads=1, RTC_BUILD_QUALITY_MEDIUM", RTC_VERSION_STRING);
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
@@ -530,6 +536,7 @@ int main(int argc, char **argv)
 #endif
     printf("%s\n", dev_sse2 ? "" : "; no SSE2-only device (isa=sse2 refused)");
 #else
+    (void)embree_verbose;
     printf("Embree: not available (build with -DHAVE_EMBREE and -lembree3; see the header); ours only, and\n"
            "\"disagree\" compares our two triangle tests with each other\n");
 #endif
