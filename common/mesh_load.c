@@ -16,6 +16,8 @@
  *    as several exporters write them; such forward references are checked against
  *    the final vertex count, and the error names the first face that is out of
  *    range. Negative indices are relative to the vertices defined so far.
+ *  - An OBJ line that ends in a backslash goes on in the next line (the OBJ spec's
+ *    continuation); errors in it name its first line.
  *  - OFF is read line by line (one vertex or face per line, as every real file
  *    does); text after the declared faces is an error because it means the header
  *    counts are wrong. Header counts are never trusted for allocation. */
@@ -33,6 +35,7 @@ typedef struct {
     const char *path;
     char *buf, *next, *end;  /* the whole file, NUL-terminated; next unread byte */
     long line;               /* number of the line last returned; 0 = no line applies */
+    long joined;             /* lines an OBJ continuation added after it (obj_next_content) */
     char *err;
     size_t errlen;
 } reader;
@@ -140,7 +143,8 @@ static char *next_line(reader *r)
     if (r->next >= r->end) return NULL;
     char *s = r->next, *nl = memchr(s, '\n', (size_t)(r->end - s));
     if (nl) { *nl = '\0'; r->next = nl + 1; } else r->next = r->end;
-    r->line++;
+    r->line += 1 + r->joined;
+    r->joined = 0;
     char *hash = strchr(s, '#');
     if (hash) *hash = '\0';
     return s;
@@ -253,10 +257,29 @@ static int obj_face(reader *r, char *s, work *w)
     return 0;
 }
 
+/* next_content for OBJ, where a line ending in a backslash goes on in the next one.
+ * The lines are joined in place: the backslash, any comment after it and the line
+ * end become blanks. Errors name the statement's first line. */
+static char *obj_next_content(reader *r)
+{
+    char *s = next_content(r), *last = s;     /* last: the physical line read last */
+    long first = r->line;
+    while (s) {
+        char *e = last + strlen(last);
+        while (e > last && is_blank((unsigned char)e[-1])) e--;
+        if (e == last || e[-1] != '\\') break;
+        char *stop = r->next;                             /* where the next line starts */
+        for (char *c = e - 1; c < stop; c++) *c = ' ';
+        if (!(last = next_line(r))) break;                /* a backslash at the end of the file */
+    }
+    if (s) { r->joined = r->line - first; r->line = first; }
+    return s;
+}
+
 static int parse_obj(reader *r, work *w)
 {
     char *s;
-    while ((s = next_content(r))) {
+    while ((s = obj_next_content(r))) {
         if (s[0] == 'v' && (is_blank((unsigned char)s[1]) || !s[1])) {
             if (w->verts.n >= UINT32_MAX) return fail(r, "too many vertices");
             vec3 *v = array_push(r, &w->verts);

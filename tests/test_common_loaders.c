@@ -245,6 +245,25 @@ START_TEST(obj_crlf_error_lines)
 }
 END_TEST
 
+/* A backslash at the end of an OBJ line continues it on the next: the lines join
+ * (CRLF too, a comment after the backslash goes), errors name the statement's first
+ * line, and the lines after it keep their numbers. A backslash inside a comment, or
+ * at the very end of the file, continues nothing. */
+START_TEST(obj_line_continuation)
+{
+    mesh m = load_ok("cont.obj", "v 0 0 \\\n0\nv 1 \\\r\n0 0\r\nv 0 1 0\nf 1 \\ # more below\n 2 \\\n3\n", 1);
+    ck_assert(vec_eq(m.tris[0].v0, 0, 0, 0) && vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 0, 1, 0));
+    mesh_free(&m);
+    m = load_ok("contend.obj", TRI_VERTS "f 1 2 3 \\", 1);
+    mesh_free(&m);
+    m = load_ok("contcomment.obj", TRI_VERTS "# not \\\nf 1 2 3\n", 1);
+    mesh_free(&m);
+    fail_text("contfwd.obj", TRI_VERTS "f 1 \\\n2 \\\n9\n", ":4:", "out of range");
+    fail_text("contafter.obj", TRI_VERTS "f 1 \\\n2 \\\n3\nf 1 2 x\n", ":7:", "bad vertex index");
+    fail_text("contshort.obj", TRI_VERTS "f 1 2 \\\n\n", ":4:", "2 vertices");
+}
+END_TEST
+
 /* ---- OFF ---- */
 
 #define TETRA_VERTS "0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
@@ -540,6 +559,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, obj_bad_indices);
     tcase_add_test(tc, obj_short_faces);
     tcase_add_test(tc, obj_crlf_error_lines);
+    tcase_add_test(tc, obj_line_continuation);
     tcase_add_test(tc, off_counts_on_next_line);
     tcase_add_test(tc, off_counts_on_header_line);
     tcase_add_test(tc, off_comments_blank_lines);
