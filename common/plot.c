@@ -37,6 +37,26 @@ static void put_quoted(FILE *f, const char *s)
     fputc('"', f);
 }
 
+/* All points on one value of an axis (one builder, or builders that agree) give
+ * gnuplot an empty range, which it widens itself with a warning on stderr: widen it
+ * here instead, by 5% (or by 1 around 0; a factor of 1.1 on a log axis). */
+static void fix_flat_range(FILE *f, const plot *p, int axis, int log)
+{
+    double lo = 0, hi = 0;
+    int any = 0;
+    for (int i = 0; i < p->nseries; i++)
+        for (int k = 0; k < p->series[i].n; k++) {
+            double v = axis ? p->series[i].y[k] : p->series[i].x[k];
+            if (!any || v < lo) lo = v;
+            if (!any || v > hi) hi = v;
+            any = 1;
+        }
+    if (!any || lo != hi) return;
+    double a = log ? lo / 1.1 : lo - (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
+    double b = log ? lo * 1.1 : lo + (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
+    fprintf(f, "set %crange [%.9g:%.9g]\n", axis ? 'y' : 'x', a, b);
+}
+
 int plot_write(const plot *p, const char *base)
 {
     char dat[1024], gp[1024], png[1024], cmd[2200];
@@ -66,6 +86,8 @@ int plot_write(const plot *p, const char *base)
     fprintf(f, "\nset grid\nset key outside right top\nset format x \"%%g\"\n");
     if (p->logx) fprintf(f, "set logscale x\n");
     if (p->logy) fprintf(f, "set logscale y\n");
+    fix_flat_range(f, p, 0, p->logx);
+    fix_flat_range(f, p, 1, p->logy);
     fprintf(f, "plot ");
     for (int i = 0; i < p->nseries; i++) {
         fprintf(f, "%s", i ? ", \\\n     " : "");

@@ -7,6 +7,7 @@
 #include <string.h>
 #include "common/display.h"
 #include "common/scene.h"
+#include "common/plot.h"
 #include "test_common.h"
 
 static display *offscreen(int w, int h)
@@ -365,11 +366,69 @@ START_TEST(test_views)
 }
 END_TEST
 
+/* Plots: the data file holds every point, and an axis whose points all have one
+ * value gets a range of its own (gnuplot would print a warning and pick one). */
+static char *read_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    ck_assert_msg(f != NULL, "cannot open %s", path);
+    static char buf[8192];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+START_TEST(test_plot_files_and_flat_ranges)
+{
+    char base[1100];
+    const char *dir = write_temp_text("plot.keep", "");
+    snprintf(base, sizeof base, "%s", dir);
+    *strrchr(base, '/') = '\0';
+    strcat(base, "/flat");
+    plot p;
+    plot_init(&p, "t", "x", "y");
+    plot_series *a = plot_add_series(&p, "a"), *b = plot_add_series(&p, "b");
+    plot_add_point(a, 1.0, 2.0, "K1");
+    plot_add_point(a, 3.0, 2.0, "K2");
+    plot_add_point(b, 5.0, 2.0, NULL);
+    int rc = plot_write(&p, base);
+    ck_assert_msg(rc == 0 || rc == 1, "plot_write returned %d", rc);    /* 1: no gnuplot */
+    char path[1200];
+    snprintf(path, sizeof path, "%s.dat", base);
+    const char *dat = read_text(path);
+    ck_assert_ptr_nonnull(strstr(dat, "# a\n1 2 \"K1\"\n3 2 \"K2\"\n\n\n# b\n5 2 \"\"\n"));
+    snprintf(path, sizeof path, "%s.gp", base);
+    const char *gp = read_text(path);
+    ck_assert_ptr_nonnull(strstr(gp, "set yrange [1.9:2.1]\n"));
+    ck_assert_ptr_null(strstr(gp, "set xrange"));
+    /* Spread on both axes: no range set; a flat log axis widens by a factor. */
+    plot_add_point(b, 7.0, 3.0, NULL);
+    p.logx = 1;
+    strcat(base, "2");
+    plot_write(&p, base);
+    snprintf(path, sizeof path, "%s.gp", base);
+    gp = read_text(path);
+    ck_assert_ptr_null(strstr(gp, "range"));
+    plot q;
+    plot_init(&q, "t", "x", "y");
+    q.logy = 1;
+    plot_add_point(plot_add_series(&q, "c"), 0.0, 10.0, "");
+    strcat(base, "3");
+    plot_write(&q, base);
+    snprintf(path, sizeof path, "%s.gp", base);
+    gp = read_text(path);
+    ck_assert_ptr_nonnull(strstr(gp, "set xrange [-1:1]\n"));
+    ck_assert_ptr_nonnull(strstr(gp, "set yrange [9.09090909:11]\n"));
+}
+END_TEST
+
 TCase *tcase_display(void)
 {
     TCase *tc = tcase_create("display");
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_picture_read_back_exactly);
+    tcase_add_test(tc, test_plot_files_and_flat_ranges);
     tcase_add_test(tc, test_projection_matches_camera_ray);
     tcase_add_test(tc, test_views);
     tcase_add_test(tc, test_box_overlay_counts_and_lines_up);
