@@ -15,13 +15,26 @@
  * glibc gives back the memory of a freed block once other allocations come between
  * two builds, and then the 13 MB of an 89k-triangle build cost 3,300 faults again
  * (measured: 51 ms instead of 32 when builds alternate with Embree's). Smaller
- * blocks are aligned to a cache line only. */
+ * blocks are aligned to a cache line only.
+ * A block is rounded up to whole 2 MB pages: the part of a block past its last
+ * whole huge page would get 4 KB pages, and a fault each. On the bunny (75k
+ * triangles: blocks of 4.8, 3.6 and 2.7 MB) a build took 468-654 faults, and 61-138
+ * rounded, and 24-25 ms instead of 28-29.5 (perf stat -e page-faults; best of 20
+ * builds, alternating); the elephant's build (89k) was ~4% slower in the same runs.
+ * The price is up to 2 MB more memory per block (bvh_large_bytes gives the size
+ * taken; the page past the end is only backed once it is written). */
 #define HUGE_PAGE ((size_t)2 << 20)
 #define HUGE_MIN ((size_t)2 << 20)
+size_t bvh_large_bytes(size_t bytes)
+{
+    return bytes >= HUGE_MIN && bytes <= SIZE_MAX - HUGE_PAGE ? (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE : bytes;
+}
+
 void *bvh_alloc_large(size_t bytes)
 {
     void *p = NULL;
     if (bytes >= HUGE_MIN) {
+        bytes = bvh_large_bytes(bytes);
         if (posix_memalign(&p, HUGE_PAGE, bytes) != 0) return NULL;
 #ifdef MADV_HUGEPAGE
         madvise(p, bytes, MADV_HUGEPAGE);    /* a hint: if refused, 4 KB pages */
@@ -122,20 +135,37 @@ void bvh_fit_leaf(bvh *b, const mesh *m, uint32_t node)
 
 static uint32_t subtree_depth(const bvh *b)
 {
-    /* Iterative, so a degenerate chain of a million nodes does not blow the C stack.
-     * Children always have larger indices than their parent, so one pass from the
-     * root forwards sees every parent before its children. */
-    uint32_t *level = calloc(b->nodes_used, sizeof *level);
+    /* Depth first with a stack of its own, so a degenerate chain of a million nodes
+     * does not blow the C stack. The left child goes next and the right one waits,
+     * so the stack holds at most one node per level: a small array on the C stack,
+     * moved to the heap only for a tree deeper than that. (Not a level per node: a
+     * block that size, 350 KB on the bunny, cost ~90 page faults per build.) A child
+     * is followed only to a larger index, as in every tree bvh_validate accepts, so
+     * even a broken tree cannot make this loop. */
+    typedef struct { uint32_t node, level; } item;
+    item local[128], *stack = local;
+    size_t cap = sizeof local / sizeof local[0], sp = 0;
     uint32_t depth = 0;
-    if (!level) return UINT32_MAX;
-    for (uint32_t i = 0; i < b->nodes_used; i++) {
-        const bvh_node *n = &b->nodes[i];
-        if (n->tri_count == 0 && n->left_first + 1 < b->nodes_used) {
-            level[n->left_first] = level[n->left_first + 1] = level[i] + 1;
-            if (level[i] + 1 > depth) depth = level[i] + 1;
+    if (b->nodes_used == 0) return 0;
+    stack[sp++] = (item){ 0, 0 };
+    while (sp > 0) {
+        item it = stack[--sp];
+        if (it.level > depth) depth = it.level;
+        const bvh_node *n = &b->nodes[it.node];
+        uint32_t c = n->left_first;
+        if (n->tri_count > 0 || c <= it.node || c >= b->nodes_used - 1) continue;
+        if (sp + 2 > cap) {
+            item *bigger = malloc(2 * cap * sizeof *bigger);
+            if (!bigger) { if (stack != local) free(stack); return UINT32_MAX; }
+            memcpy(bigger, stack, sp * sizeof *stack);
+            if (stack != local) free(stack);
+            stack = bigger;
+            cap *= 2;
         }
+        stack[sp++] = (item){ c + 1, it.level + 1 };
+        stack[sp++] = (item){ c, it.level + 1 };
     }
-    free(level);
+    if (stack != local) free(stack);
     return depth;
 }
 

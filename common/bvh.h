@@ -48,6 +48,9 @@ int bvh_alloc(bvh *b, uint32_t n);
 /* A block for a build's big arrays: cache-line aligned, and on 2 MB (huge) pages
  * from 2 MB up. Released with free(). NULL when out of memory. */
 void *bvh_alloc_large(size_t bytes);
+/* The bytes bvh_alloc_large takes for a block of `bytes`: from 2 MB up, rounded up
+ * to whole 2 MB pages. */
+size_t bvh_large_bytes(size_t bytes);
 
 /* bvh_alloc, then fill tri_idx with 0..N-1 and make
  * node 0 a leaf over all triangles with its bounds. An empty mesh gives an empty

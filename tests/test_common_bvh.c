@@ -1,6 +1,7 @@
 /* test_common_bvh.c - the node, the building blocks, validate, metrics and traversal,
  * on trees built by hand so that no lesson's builder is involved. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <stdint.h>
 #include "common/bvh.h"
@@ -266,6 +267,42 @@ START_TEST(test_deep_chain_traversal)
 }
 END_TEST
 
+/* bvh_finish on a broken tree (a child that points back up, as a buggy builder
+ * could leave it) returns, and bvh_validate says what is wrong. */
+START_TEST(test_finish_on_a_cycle_returns)
+{
+    mesh m; bvh b; char err[256];
+    ck_assert_int_eq(gen_random(&m, 64, 3), 0);
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
+    uint32_t left = bvh_split_node(&b, &m, 0, 32);
+    bvh_split_node(&b, &m, left, 16);
+    b.nodes[left + 1].tri_count = 0;       /* the right child now "splits" ... */
+    b.nodes[left + 1].left_first = left;   /* ... into its own parent's pair */
+    bvh_finish(&b, &m);
+    ck_assert_uint_eq(b.depth, 2);         /* the loop is not followed */
+    ck_assert_int_ne(bvh_validate(&b, &m, err, sizeof err), 0);
+    bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
+/* Blocks from 2 MB up are taken in whole 2 MB pages; smaller ones as asked. */
+START_TEST(test_large_blocks_whole_pages)
+{
+    const size_t M = (size_t)1 << 20;
+    ck_assert_uint_eq(bvh_large_bytes(1), 1);
+    ck_assert_uint_eq(bvh_large_bytes(2 * M - 1), 2 * M - 1);
+    ck_assert_uint_eq(bvh_large_bytes(2 * M), 2 * M);
+    ck_assert_uint_eq(bvh_large_bytes(2 * M + 1), 4 * M);
+    ck_assert_uint_eq(bvh_large_bytes(4825856), 6 * M);          /* the bunny's nodes */
+    ck_assert_uint_eq(bvh_large_bytes(SIZE_MAX), SIZE_MAX);      /* no wrap-around */
+    unsigned char *p = bvh_alloc_large(2 * M + 1);
+    ck_assert_ptr_nonnull(p);
+    ck_assert_uint_eq((uintptr_t)p % (2 * M), 0);
+    memset(p, 1, 2 * M + 1);
+    free(p);
+}
+END_TEST
+
 START_TEST(test_hand_tree_matches_brute)
 {
     mesh m; bvh b; char err[256];
@@ -295,6 +332,8 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_empty_mesh_tree);
     tcase_add_test(tc, test_traversal_counts_and_order);
     tcase_add_test(tc, test_deep_chain_traversal);
+    tcase_add_test(tc, test_finish_on_a_cycle_returns);
+    tcase_add_test(tc, test_large_blocks_whole_pages);
     tcase_add_test(tc, test_hand_tree_matches_brute);
     return tc;
 }

@@ -589,8 +589,9 @@ int main(int argc, char **argv)
            "binary tree (rtcBuildBVH, MEDIUM, 2 children, same costs). 2thr: our build on 2 threads (wall clock), x\n"
            "its speed-up, same: the tree is byte for byte the one-thread tree (in every round; otherwise the bench\n"
            "fails). B/tri: peak bytes per triangle, counted from the build's allocations (nodes 2N x 32 B, tri_idx\n"
-           "4 B, prim_refs %zu B, %zu B of bins), mesh excluded; bvh_finish's leaf-order copy of the triangles\n"
-           "(%zu B) is made after the prim_refs are freed, and does not raise the peak.\n\n",
+           "4 B, prim_refs %zu B, each block of 2 MB or more rounded up to whole 2 MB pages; %zu B of bins), mesh\n"
+           "excluded; bvh_finish's leaf-order copy of the triangles (%zu B) is made after the prim_refs are freed,\n"
+           "and does not raise the peak.\n\n",
            sizeof(prim_ref), sizeof(bin_set), sizeof(tri));
 
     printf("traversal, one thread, closest hit (Mrays/s: median of %d rounds after a warm-up; in each round ours\n"
