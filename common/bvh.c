@@ -22,7 +22,8 @@
  * rounded, and 24-25 ms instead of 28-29.5 (perf stat -e page-faults; best of 20
  * builds, alternating); the elephant's build (89k) was ~4% slower in the same runs.
  * The price is up to 2 MB more memory per block (bvh_large_bytes gives the size
- * taken; the page past the end is only backed once it is written). */
+ * taken; a 2 MB page is backed in full once any byte of it is written, so the
+ * nodes' unused capacity at the end of their block costs nothing). */
 #define HUGE_PAGE ((size_t)2 << 20)
 #define HUGE_MIN ((size_t)2 << 20)
 size_t bvh_large_bytes(size_t bytes)
