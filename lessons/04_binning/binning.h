@@ -41,8 +41,9 @@ typedef struct {
  * depend on the thread count: it is the same, byte for byte. */
 int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errlen);
 /* The most memory build_binned has allocated at once for n triangles, counted from
- * its allocations: the nodes (room for 2n-1), tri_idx, the prim_refs, each thread's
- * bins, and the threads' task pool. The mesh is not counted. */
+ * its allocations: the nodes (room for 2n-1), tri_idx and the prim_refs (each as
+ * bvh_alloc_large takes it), each thread's bins, and the threads' task pool. The
+ * mesh is not counted. */
 size_t build_binned_peak_bytes(uint32_t n, int threads);
 
 /* --- Step 3: the intervals, efficiently and accurately ---------------------
