@@ -19,7 +19,7 @@
  * A block is rounded up to whole 2 MB pages: the part of a block past its last
  * whole huge page would get 4 KB pages, and a fault each. On the bunny (75k
  * triangles: blocks of 4.8, 3.6 and 2.7 MB) a build took 468-654 faults, and 61-138
- * rounded, and 24-25 ms instead of 28-29.5 (perf stat -e page-faults; best of 20
+ * rounded, and 23.9-25.2 ms instead of 27.7-29.5 (perf stat -e page-faults; best of 20
  * builds, alternating); the elephant's build (89k) was ~4% slower in the same runs.
  * The price is up to 2 MB more memory per block (bvh_large_bytes gives the size
  * taken; a 2 MB page is backed in full once any byte of it is written, so the
