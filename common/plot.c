@@ -1,4 +1,5 @@
 /* plot.c - write the data and a gnuplot script, then let gnuplot draw the PNG. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,7 +52,7 @@ static void fix_flat_range(FILE *f, const plot *p, int axis, int log)
             if (!any || v > hi) hi = v;
             any = 1;
         }
-    if (!any || lo != hi) return;
+    if (!any || lo != hi || !isfinite(lo) || (log && !(lo > 0))) return;    /* gnuplot's own handling */
     double a = log ? lo / 1.1 : lo - (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
     double b = log ? lo * 1.1 : lo + (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
     fprintf(f, "set %crange [%.9g:%.9g]\n", axis ? 'y' : 'x', a, b);
