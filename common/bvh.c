@@ -18,9 +18,10 @@
  * blocks are aligned to a cache line only.
  * A block is rounded up to whole 2 MB pages: the part of a block past its last
  * whole huge page would get 4 KB pages, and a fault each. On the bunny (75k
- * triangles: blocks of 4.8, 3.6 and 2.7 MB) a build took 468-654 faults, and 61-138
- * rounded, and 23.9-25.2 ms instead of 27.7-29.5 (perf stat -e page-faults; best of 20
- * builds, alternating); the elephant's build (89k) was ~4% slower in the same runs.
+ * triangles: blocks of 4.8, 3.6 and 2.7 MB) a build took 468-654 faults before, and
+ * 61-138 with this and subtree_depth's own stack (perf stat -e page-faults), and
+ * 23.9-25.2 ms instead of 27.7-29.5 (best of 20 builds, 4 alternating pairs); the
+ * elephant's build (89k) was ~4% slower in the same runs.
  * The price is up to 2 MB more memory per block (bvh_large_bytes gives the size
  * taken; a 2 MB page is backed in full once any byte of it is written, so the
  * nodes' unused capacity at the end of their block costs nothing). */
@@ -140,7 +141,7 @@ static uint32_t subtree_depth(const bvh *b)
      * does not blow the C stack. The left child goes next and the right one waits,
      * so the stack holds at most one node per level: a small array on the C stack,
      * moved to the heap only for a tree deeper than that. (Not a level per node: a
-     * block that size, 350 KB on the bunny, cost ~90 page faults per build.) A child
+     * fresh block that size, 350 KB on the bunny, is 86 pages to fault in.) A child
      * is followed only to a larger index, as in every tree bvh_validate accepts, so
      * even a broken tree cannot make this loop. */
     typedef struct { uint32_t node, level; } item;

@@ -382,8 +382,8 @@ static char *read_text(const char *path)
 START_TEST(test_plot_files_and_flat_ranges)
 {
     char base[1100];
-    const char *dir = write_temp_text("plot.keep", "");
-    snprintf(base, sizeof base, "%s", dir);
+    /* The suite's private temporary folder: where write_temp_text puts a file. */
+    snprintf(base, sizeof base, "%s", write_temp_text("plot.keep", ""));
     *strrchr(base, '/') = '\0';
     strcat(base, "/flat");
     plot p;
