@@ -27,6 +27,7 @@
  *          build/bench_04_binning SCENE... for other scenes (any scene name or file);
  *          --embree-verbose lets Embree print the kernels it picks (verbose=2)
  * Slides:  28-32 (binning, its speed). */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -332,47 +333,105 @@ static void run_embree_trace(void *ctx)
 
 /* --- Who is right -------------------------------------------------------------- */
 
-/* One ray against one triangle in double precision (Moller-Trumbore without any
- * epsilon): the distance to the plane and the smallest of the three barycentric
- * weights (negative: the point is outside). 0 when the ray is parallel. */
-static int tri_double(const tri *tr, const double o[3], const double d[3], double *t, double *wmin)
+/* The rounding a float test starts from: 2^-24 times the largest coordinate
+ * magnitude among the ray's origin and the triangle's vertices (v - o already rounds
+ * that much). The judge measures how close to an edge or a plane a ray comes in
+ * these units, which a float test's errors scale with, whatever the triangle's
+ * size, slope or distance. (A fixed barycentric tolerance does not: on the 100k
+ * random triangles, 0.007 across and 4 away from the camera, one unit is 3.5e-5 in
+ * barycentric weight.) */
+static double float_unit(const tri *tr, const double o[3])
 {
-    const double v0[3] = { tr->v0.x, tr->v0.y, tr->v0.z };
-    double e1[3] = { (double)tr->v1.x - v0[0], (double)tr->v1.y - v0[1], (double)tr->v1.z - v0[2] };
-    double e2[3] = { (double)tr->v2.x - v0[0], (double)tr->v2.y - v0[1], (double)tr->v2.z - v0[2] };
-    double p[3] = { d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0] };
-    double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
-    if (det == 0.0) return 0;
-    double s[3] = { o[0] - v0[0], o[1] - v0[1], o[2] - v0[2] };
-    double u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
-    double q[3] = { s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2], s[0] * e1[1] - s[1] * e1[0] };
-    double v = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
-    *t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
-    double w = 1.0 - u - v;
-    *wmin = u < v ? (u < w ? u : w) : (v < w ? v : w);
+    const vec3 *v[3] = { &tr->v0, &tr->v1, &tr->v2 };
+    double scale = fmax(fabs(o[0]), fmax(fabs(o[1]), fabs(o[2])));
+    for (int i = 0; i < 3; i++)
+        scale = fmax(scale, fmax(fabs((double)v[i]->x), fmax(fabs((double)v[i]->y), fabs((double)v[i]->z))));
+    return scale > 0.0 ? 0x1p-24 * scale : DBL_MIN;
+}
+
+/* One ray against one triangle's plane, in double: the distance t, and how far the
+ * point at a given distance `t_at` lies from the plane, in float units. 0 when the
+ * ray is parallel or the triangle has no area. */
+static int plane_double(const tri *tr, const double o[3], const double d[3], double t_at, double *t, double *off)
+{
+    double e1[3] = { (double)tr->v1.x - tr->v0.x, (double)tr->v1.y - tr->v0.y, (double)tr->v1.z - tr->v0.z };
+    double e2[3] = { (double)tr->v2.x - tr->v0.x, (double)tr->v2.y - tr->v0.y, (double)tr->v2.z - tr->v0.z };
+    double n[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
+    double nd = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+    if (nd == 0.0) return 0;
+    double w[3] = { (double)tr->v0.x - o[0], (double)tr->v0.y - o[1], (double)tr->v0.z - o[2] };
+    *t = (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]) / nd;
+    double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    *off = fabs((t_at - *t) * nd) / nl / float_unit(tr, o);
     return 1;
 }
 
-/* A ray within GRAZE (in barycentric weight) of a triangle's edge may be judged
- * either way by a float test: the weights carry a relative error of about
- * 2^-24 times the distance over the triangle's size, ~1e-5 for these scenes. */
-#define GRAZE 1e-4
+/* How far inside its triangle the ray passes, seen along the ray: the triangle is
+ * projected onto the plane through the origin perpendicular to d, and the margin is
+ * the ray's distance from the nearest edge there (negative: outside), in float
+ * units. NaN when the projection has no area: the ray runs in the triangle's plane. */
+static double edge_margin(const tri *tr, const double o[3], const double d[3])
+{
+    /* An orthonormal pair (x, y) perpendicular to d. */
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double z[3] = { d[0] / len, d[1] / len, d[2] / len };
+    double a[3] = { fabs(z[0]) < 0.6 ? 1.0 : 0.0, fabs(z[0]) < 0.6 ? 0.0 : 1.0, 0.0 };
+    double x[3] = { a[1] * z[2] - a[2] * z[1], a[2] * z[0] - a[0] * z[2], a[0] * z[1] - a[1] * z[0] };
+    double xl = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (int k = 0; k < 3; k++) x[k] /= xl;
+    double y[3] = { z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0] };
+    const vec3 *v[3] = { &tr->v0, &tr->v1, &tr->v2 };
+    double px[3], py[3];
+    for (int i = 0; i < 3; i++) {
+        double w[3] = { (double)v[i]->x - o[0], (double)v[i]->y - o[1], (double)v[i]->z - o[2] };
+        px[i] = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
+        py[i] = w[0] * y[0] + w[1] * y[1] + w[2] * y[2];
+    }
+    double area = (px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]);
+    if (area == 0.0) return NAN;
+    double margin = INFINITY;
+    for (int i = 0; i < 3; i++) {
+        int j = (i + 1) % 3;
+        double ex = px[j] - px[i], ey = py[j] - py[i];
+        /* Signed distance of the ray (the projected origin, 0) from edge i -> j,
+         * positive on the triangle's side. */
+        double dist = (ey * px[i] - ex * py[i]) / sqrt(ex * ex + ey * ey);
+        margin = fmin(margin, area > 0.0 ? dist : -dist);
+    }
+    return margin / float_unit(tr, o);
+}
+
+/* A ray within GRAZE float units of a triangle's edge may be judged either way by a
+ * float test, and a float t may put the hit that far off the plane. On the bench's
+ * scenes the answers the old tolerances (1e-4 in barycentric weight, 1e-5 relative
+ * in t) called wrong came within 1.1 units of an edge (ours, Moller's and
+ * Embree's) and 1.9 units of the plane along the ray (Embree's t on hits close to
+ * the origin). */
+#define GRAZE 4.0
 enum { RIGHT, GRAZING, WRONG };
 
 /* Judge a float answer against the double-precision closest hit `ref`. WRONG: a
- * hit on a point that is not on its triangle (or at the wrong distance), or a
- * clear hit in front of the answer missed; GRAZING: differs from the reference,
- * but only on a ray within GRAZE of an edge; RIGHT otherwise. */
+ * hit on a point that is not on its triangle (or off its plane), or a clear hit in
+ * front of the answer missed (on another triangle); GRAZING: differs from the reference, but only on a
+ * ray within GRAZE of an edge, or in a triangle's plane; RIGHT otherwise. */
 static int judge(const mesh *m, const double o[3], const double d[3], const hit *h, hit_d ref)
 {
-    double t, w, tr = INFINITY, wr = 1.0;
-    if (ref.prim != NO_HIT) { tr = ref.t; if (!tri_double(&m->tris[ref.prim], o, d, &t, &wr)) wr = 0.0; }
-    if (h->prim == NO_HIT) return ref.prim == NO_HIT ? RIGHT : wr >= GRAZE ? WRONG : GRAZING;
-    if (!tri_double(&m->tris[h->prim], o, d, &t, &w) || fabs(t - h->t) > 1e-5 * t + 1e-7) return WRONG;
+    double t, off, tr = INFINITY, wr = INFINITY;
+    if (ref.prim != NO_HIT) { tr = ref.t; wr = edge_margin(&m->tris[ref.prim], o, d); }
+    int ref_clear = wr >= GRAZE;           /* false for NaN: a ray in the plane */
+    if (h->prim == NO_HIT) return ref.prim == NO_HIT ? RIGHT : ref_clear ? WRONG : GRAZING;
+    if (!plane_double(&m->tris[h->prim], o, d, h->t, &t, &off)) return WRONG;
+    if (fabs(t - h->t) > 1e-5 * t + 1e-7 && off > GRAZE) return WRONG;
+    double w = edge_margin(&m->tris[h->prim], o, d);
     if (w < -GRAZE) return WRONG;
-    int missed_closer = ref.prim != NO_HIT && tr < h->t * (1.0 - 1e-5);
-    if (missed_closer) return wr >= GRAZE ? WRONG : GRAZING;
-    return w < 0.0 || (ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr) ? GRAZING : RIGHT;
+    /* A clear hit on another triangle in front, unless it is in front by no more
+     * than float precision (two triangles that cross there). */
+    if (ref.prim != NO_HIT && ref.prim != h->prim && tr < h->t * (1.0 - 1e-5)) {
+        double tr2, off_ref;
+        int near_plane = plane_double(&m->tris[ref.prim], o, d, h->t, &tr2, &off_ref) && off_ref <= GRAZE;
+        return ref_clear && !near_plane ? WRONG : GRAZING;
+    }
+    return !(w >= 0.0) || (ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr) ? GRAZING : RIGHT;
 }
 
 /* Two answers are the same when both miss or both hit at the same t. */
@@ -632,7 +691,8 @@ int main(int argc, char **argv)
            "and %s differ, plus a sample of about %d where they agree, each against brute_intersect_double\n"
            "(double precision, all triangles). wr/gr: answers (ours wt, ours mt, Embree's) that are wrong (a hit off\n"
            "its triangle or at the wrong t, or a clear hit in front missed) / that differ from the reference only on a\n"
-           "ray within %g (barycentric) of an edge, where float and double may judge either way.\n",
+           "ray within %g float units of an edge (seen along the ray; a unit is 2^-24 times the largest coordinate\n"
+           "magnitude of origin and triangle), where float and double may judge either way.\n",
 #ifdef HAVE_EMBREE
            "Embree's", "Embree's",
 #else
