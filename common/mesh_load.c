@@ -18,9 +18,11 @@
  *    range. Negative indices are relative to the vertices defined so far.
  *  - An OBJ line that ends in a backslash goes on in the next line (the OBJ spec's
  *    continuation); errors in it name its first line.
- *  - OFF is read line by line (one vertex or face per line, as every real file
- *    does); text after the declared faces is an error because it means the header
- *    counts are wrong. Header counts are never trusted for allocation. */
+ *  - OFF is read line by line (one vertex or face per line, as nearly every file
+ *    does), and failing that in Geomview's free form (parse_off_layout). The
+ *    keyword may be missing or glued to the counts. Text after the declared faces
+ *    is an error because it means the header counts are wrong. Header counts are
+ *    never trusted for allocation. */
 #include <ctype.h>
 #include <errno.h>
 #include <float.h>
@@ -309,8 +311,9 @@ static int parse_obj(reader *r, work *w)
     return 0;
 }
 
-/* OFF header keyword: [ST][C][N]OFF; the prefixes only add values to vertex lines. */
-static int off_keyword(reader *r, const char *s, size_t len)
+/* OFF header keyword: [ST][C][N]OFF; the prefixes only add values to vertex lines.
+ * *plain is set when there is no prefix: vertices are then three numbers each. */
+static int off_keyword(reader *r, const char *s, size_t len, int *plain)
 {
     if (len < 3 || memcmp(s + len - 3, "OFF", 3) != 0 || len > 8)
         return fail(r, "not an OFF file: expected an OFF header, found '%.*s'", tok_len(s), s);
@@ -320,17 +323,40 @@ static int off_keyword(reader *r, const char *s, size_t len)
         if (!strchr("STCN", s[i]))
             return fail(r, "not an OFF file: bad header '%.*s'", (int)len, s);
     }
+    *plain = len == 3;
     return 0;
 }
 
-static int parse_off(reader *r, work *w)
+/* The rest of the current line from its next token; in free form, when the line is
+ * used up, the next line with content. NULL at the end of the file. */
+static char *off_more(reader *r, char *s, int free_form)
+{
+    s = skip_blank(s);
+    return *s || !free_form ? s : next_content(r);
+}
+
+/* OFF comes in two layouts. Nearly every file has one vertex or face per line, and a
+ * vertex line may carry colours, normals or texture coordinates after x y z, which
+ * are ignored. Geomview's definition is free form, though: plain OFF may put several
+ * vertices on a line or split one across lines. free_form reads it that way: the
+ * numbers of vertices and of a face's indices run on across lines (a face's colour
+ * is still the rest of the line its last index is on). */
+static int parse_off_layout(reader *r, work *w, int free_form)
 {
     char *s = next_content(r);
     if (!s) return fail_eof(r, "missing OFF header (empty file)", 0, 0);
-    size_t len = 0;
-    while (s[len] && !is_blank((unsigned char)s[len])) len++;
-    if (off_keyword(r, s, len)) return -1;
-    s = skip_blank(s + len);
+    int plain = 1;
+    /* The keyword is optional (Geomview); some files glue the counts to it
+     * ("OFF1234 5678 0", as in ModelNet). */
+    size_t len = 0, digits = 0;
+    while (s[len] && !is_blank((unsigned char)s[len])) digits += isdigit((unsigned char)s[len++]) != 0;
+    if (digits < len) {
+        const char *off = strstr(s, "OFF");
+        if (off && off + 3 < s + len && isdigit((unsigned char)off[3])) len = (size_t)(off - s) + 3;
+        if (off_keyword(r, s, len, &plain)) return -1;
+        s = skip_blank(s + len);
+    }
+    if (!plain && free_form) return fail(r, "a free-form layout needs plain OFF");
     if (!*s && !(s = next_content(r))) return fail_eof(r, "missing vertex and face counts", 0, 0);
     long long nv, nf, ne;
     if (parse_int(r, &s, &nv, "vertex count", 0) || parse_int(r, &s, &nf, "face count", 0)) return -1;
@@ -338,18 +364,23 @@ static int parse_off(reader *r, work *w)
     if (*(s = skip_blank(s))) return fail(r, "unexpected '%.*s' after the counts", tok_len(s), s);
     if (nv < 0 || nf < 0) return fail(r, "negative vertex or face count");
     if (nv > (long long)UINT32_MAX) return fail(r, "too many vertices (%lld)", nv);
-    /* The header only hints at the sizes: a vertex line takes at least 6 bytes, so a
+    /* The header only hints at the sizes: a vertex takes at least 6 bytes, so a
      * lying header cannot make us allocate more than the file could hold. */
     size_t left = (size_t)(r->end - r->next);
     if (array_reserve(r, &w->verts, (size_t)nv < left / 6 ? (size_t)nv : left / 6 + 1)) return -1;
     if (array_reserve(r, &w->tris, (unsigned long long)nf < left / 8 ? (size_t)nf : left / 8 + 1))
         return -1;
     for (long long i = 0; i < nv; i++) {
-        if (!(s = next_content(r)))
-            return fail_eof(r, "file ends after %lld of %lld vertices", i, nv);
         vec3 *v = array_push(r, &w->verts);
-        if (!v || parse_vec3(r, &s, v)) return -1;   /* colours, normals etc. ignored */
+        if (!v) return -1;
+        float *c[3] = { &v->x, &v->y, &v->z };
+        for (int k = 0; k < 3; k++) {
+            s = k == 0 && !free_form ? next_content(r) : off_more(r, s, free_form);
+            if (!s) return fail_eof(r, "file ends after %lld of %lld vertices", i, nv);
+            if (parse_float(r, &s, c[k], "coordinate")) return -1;
+        }   /* line layout: colours, normals etc. ignored */
     }
+    if (free_form && *skip_blank(s)) return fail(r, "more numbers after the %lld vertices", nv);
     const vec3 *V = w->verts.data;
     for (long long f = 0; f < nf; f++) {
         if (!(s = next_content(r)))
@@ -359,6 +390,8 @@ static int parse_off(reader *r, work *w)
         if (n < 3) return fail(r, "face with %lld vertices (need at least 3)", n);
         for (long long k = 0; k < n; k++) {
             long long i;
+            if (!(s = off_more(r, s, free_form)))
+                return fail_eof(r, "file ends inside face %lld of %lld", f + 1, nf);
             if (parse_int(r, &s, &i, "vertex index", 0)) return -1;
             if (i < 0 || i >= nv)
                 return fail(r, "vertex index %lld is out of range (%lld vertices)", i, nv);
@@ -374,6 +407,9 @@ static int parse_off(reader *r, work *w)
     if (next_content(r)) return fail(r, "more data after the %lld faces the header declares", nf);
     return 0;
 }
+
+static int parse_off_lines(reader *r, work *w) { return parse_off_layout(r, w, 0); }
+static int parse_off_free(reader *r, work *w) { return parse_off_layout(r, w, 1); }
 
 static int parse_tri(reader *r, work *w)
 {
@@ -422,7 +458,16 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
 }
 
 int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_obj); }
-int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_off); }
+/* One vertex or face per line first. When that fails, the free-form layout; if it
+ * fails too, the first attempt's error is reported, the usual layout being far the
+ * likelier intent. */
+int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen)
+{
+    if (load(path, m, err, errlen, parse_off_lines) == 0) return 0;
+    if (load(path, m, NULL, 0, parse_off_free) != 0) return -1;
+    if (err && errlen) err[0] = '\0';
+    return 0;
+}
 int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_tri); }
 
 /* Does path end in ".ext", ignoring case? */

@@ -332,6 +332,43 @@ START_TEST(off_crlf_tabs_no_final_newline)
 }
 END_TEST
 
+/* Geomview's OFF is free form, and its keyword optional; ModelNet's files glue the
+ * counts to the keyword. */
+START_TEST(off_keyword_glued_or_missing)
+{
+    mesh m = load_ok("glued.off", "OFF4 1 0\n" TETRA_VERTS "3 3 2 1\n", 1);
+    ck_assert(vec_eq(m.tris[0].v0, 0, 0, 1) && vec_eq(m.tris[0].v2, 1, 0, 0));
+    mesh_free(&m);
+    m = load_ok("cglued.off", "COFF3 1\n0 0 0 1 1 1\n1 0 0 1 1 1\n0 1 0 1 1 1\n3 0 1 2\n", 1);
+    mesh_free(&m);
+    m = load_ok("nokeyword.off", "# counts first\n4 1 0\n" TETRA_VERTS "3 3 2 1\n", 1);
+    ck_assert(vec_eq(m.tris[0].v1, 0, 1, 0));
+    mesh_free(&m);
+    fail_text("gluedx.off", "OFF4x 1 0\n", ":1:", "bad vertex count");
+}
+END_TEST
+
+START_TEST(off_free_form)
+{
+    /* Two vertices per line, one split across lines, a face across lines (with its
+     * colour after the last index). */
+    mesh m = load_ok("free.off", "OFF\n5 2 0\n0 0 0 1 0 0\n0 1\n0\n0 0 1 9 9\n9\n3 0 1\n2\n3 4 3\n2 0.5 0.5 0.5\n", 2);
+    ck_assert(vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 0, 1, 0));
+    ck_assert(vec_eq(m.tris[1].v0, 9, 9, 9) && vec_eq(m.tris[1].v1, 0, 0, 1) && vec_eq(m.tris[1].v2, 0, 1, 0));
+    mesh_free(&m);
+    /* A file that reads one vertex per line keeps that reading: the fourth value on
+     * each line is ignored, not taken for the next vertex. */
+    m = load_ok("four.off", "OFF\n3 1 0\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n", 1);
+    ck_assert(vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 0, 1, 0));
+    mesh_free(&m);
+    /* When neither layout reads, the error is the line layout's. */
+    fail_text("neither.off", "OFF\n4 1 0\n0 0 0 1 0 0\n0 1 0\n", ":4:", "after 2 of 4 vertices");
+    fail_text("leftover.off", "OFF\n2 1 0\n0 0 0 1 0 0 7\n3 0 1 1\n", ":4:", "after 0 of 1 faces");
+    /* Free form is plain OFF only: a colour's length is not known. */
+    fail_text("cfree.off", "COFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0 1 2\n", ":5:", "after 0 of 1 faces");
+}
+END_TEST
+
 START_TEST(off_empty_mesh)
 {
     mesh m = load_ok("zero.off", "OFF\n0 0 0\n", 0);
@@ -566,6 +603,8 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, off_colour_variants);
     tcase_add_test(tc, off_polygon_fans);
     tcase_add_test(tc, off_crlf_tabs_no_final_newline);
+    tcase_add_test(tc, off_keyword_glued_or_missing);
+    tcase_add_test(tc, off_free_form);
     tcase_add_test(tc, off_empty_mesh);
     tcase_add_test(tc, off_bad_header);
     tcase_add_test(tc, off_truncated);
