@@ -22,9 +22,10 @@ static const sweep_options opt_sweep = { { 1.0f, 1.0f }, 0, NULL, NULL };
 static const sweep_options opt_sweep_sah = { { 1.0f, 1.0f }, 0, leaf_rule_sah, NULL };
 static const uint32_t four = 4;
 static const sweep_options opt_sweep_max4 = { { 1.0f, 1.0f }, 0, leaf_rule_max_leaf, &four };
-static const binned_options opt_bin4 = { { 1.0f, 1.0f }, 4, 1 };
-static const binned_options opt_bin16 = { { 1.0f, 1.0f }, 16, 1 };
-static const binned_options opt_bin64 = { { 1.0f, 1.0f }, 64, 1 };
+static const binned_options opt_bin4 = { { 1.0f, 1.0f }, 4, 1, 0 };
+static const binned_options opt_bin16 = { { 1.0f, 1.0f }, 16, 1, 0 };
+static const binned_options opt_bin64 = { { 1.0f, 1.0f }, 64, 1, 0 };
+static const binned_options opt_bin32a = { { 1.0f, 1.0f }, 32, 1, 1 };
 
 const stiff_builder stiff_builders[] = {
     { "01 midpoint", build_median, &opt_midpoint, 0 },
@@ -35,6 +36,7 @@ const stiff_builder stiff_builders[] = {
     { "04 binned K=4", build_binned, &opt_bin4, STIFF_BINNED },
     { "04 binned K=16", build_binned, &opt_bin16, STIFF_BINNED },
     { "04 binned K=64", build_binned, &opt_bin64, STIFF_BINNED },
+    { "04 binned K=32a", build_binned, &opt_bin32a, STIFF_BINNED },
     { NULL, NULL, NULL, 0 }
 };
 

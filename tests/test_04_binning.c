@@ -276,7 +276,7 @@ START_TEST(test_enough_bins_equal_the_sweep)
             /* And the whole tree, both terminated by lesson 03's rule. */
             bvh a, b;
             char err[256];
-            binned_options bo = { SAH_DEFAULT, k, 1 };
+            binned_options bo = { SAH_DEFAULT, k, 1, 0 };
             sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
             ck_assert_msg(build_binned(&a, &m, &bo, err, sizeof err) == 0, "%s", err);
             ck_assert_msg(build_sweep(&b, &m, &so, err, sizeof err) == 0, "%s", err);
@@ -317,11 +317,11 @@ static void make_scene(mesh *m, made kind, uint32_t n, uint64_t seed, float scal
     mesh_update_centroids(m);
 }
 
-static void check_tree(const mesh *m, const char *what, int k, int threads)
+static void check_tree(const mesh *m, const char *what, int k, int threads, int adaptive)
 {
     bvh b;
     char err[256];
-    binned_options o = { SAH_DEFAULT, k, threads };
+    binned_options o = { SAH_DEFAULT, k, threads, adaptive };
     ck_assert_msg(build_binned(&b, m, &o, err, sizeof err) == 0, "%s: %s", what, err);
     bvh_finish(&b, m);
     ck_assert_msg(bvh_validate(&b, m, err, sizeof err) == 0, "%s K=%d: %s", what, k, err);
@@ -340,9 +340,10 @@ START_TEST(test_builtin_scenes)
     scene s;
     char err[256];
     ck_assert_msg(scene_load(builtin_specs[_i], &s, err, sizeof err) == 0, "%s", err);
-    check_tree(&s.mesh, builtin_specs[_i], 2, 1);
-    check_tree(&s.mesh, builtin_specs[_i], BINS_DEFAULT, 1);
-    check_tree(&s.mesh, builtin_specs[_i], 256, 1);
+    check_tree(&s.mesh, builtin_specs[_i], 2, 1, 0);
+    check_tree(&s.mesh, builtin_specs[_i], BINS_DEFAULT, 1, 0);
+    check_tree(&s.mesh, builtin_specs[_i], BINS_DEFAULT, 1, 1);
+    check_tree(&s.mesh, builtin_specs[_i], 256, 1, 0);
     scene_free(&s);
 }
 END_TEST
@@ -357,12 +358,13 @@ START_TEST(test_made_scenes)
     };
     mesh m;
     make_scene(&m, cases[_i].kind, cases[_i].n, 3 + _i, cases[_i].scale, cases[_i].offset);
-    for (int q = 0; q < NKS; q += 3) check_tree(&m, cases[_i].what, ks[q], 1);
+    for (int q = 0; q < NKS; q += 3) check_tree(&m, cases[_i].what, ks[q], 1, 0);
+    check_tree(&m, cases[_i].what, BINS_DEFAULT, 1, 1);
     /* A tree over points or a line has no area to split by: one leaf. */
     if (cases[_i].kind == LINE || cases[_i].kind == POINT) {
         bvh b;
         char err[256];
-        binned_options o = { SAH_DEFAULT, 16, 1 };
+        binned_options o = { SAH_DEFAULT, 16, 1, 0 };
         ck_assert_int_eq(build_binned(&b, &m, &o, err, sizeof err), 0);
         ck_assert_uint_eq(b.nodes_used, 1);
         bvh_free(&b);
@@ -380,25 +382,75 @@ START_TEST(test_threads_same_tree)
         scene sc;
         char err[256];
         ck_assert_msg(scene_load(specs[s], &sc, err, sizeof err) == 0, "%s", err);
-        bvh one;
-        binned_options o = { SAH_DEFAULT, BINS_DEFAULT, 1 };
-        ck_assert_int_eq(build_binned(&one, &sc.mesh, &o, err, sizeof err), 0);
-        for (int t = 2; t <= 4; t++) {
-            bvh many;
-            o.threads = t;
-            ck_assert_int_eq(build_binned(&many, &sc.mesh, &o, err, sizeof err), 0);
-            ck_assert_uint_eq(many.nodes_used, one.nodes_used);
-            ck_assert_msg(memcmp(many.nodes, one.nodes, one.nodes_used * sizeof *one.nodes) == 0,
-                          "%s: %d threads, nodes differ", specs[s], t);
-            ck_assert_msg(memcmp(many.tri_idx, one.tri_idx, one.tri_count * sizeof *one.tri_idx) == 0,
-                          "%s: %d threads, tri_idx differs", specs[s], t);
-            bvh_free(&many);
+        for (int adaptive = 0; adaptive <= 1; adaptive++) {
+            bvh one;
+            binned_options o = { SAH_DEFAULT, BINS_DEFAULT, 1, adaptive };
+            ck_assert_int_eq(build_binned(&one, &sc.mesh, &o, err, sizeof err), 0);
+            for (int t = 2; t <= 4; t++) {
+                bvh many;
+                o.threads = t;
+                ck_assert_int_eq(build_binned(&many, &sc.mesh, &o, err, sizeof err), 0);
+                ck_assert_uint_eq(many.nodes_used, one.nodes_used);
+                ck_assert_msg(memcmp(many.nodes, one.nodes, one.nodes_used * sizeof *one.nodes) == 0,
+                              "%s: %d threads (adaptive %d), nodes differ", specs[s], t, adaptive);
+                ck_assert_msg(memcmp(many.tri_idx, one.tri_idx, one.tri_count * sizeof *one.tri_idx) == 0,
+                              "%s: %d threads, tri_idx differs", specs[s], t);
+                bvh_free(&many);
+            }
+            bvh_finish(&one, &sc.mesh);
+            ck_assert_msg(bvh_validate(&one, &sc.mesh, err, sizeof err) == 0, "%s", err);
+            bvh_free(&one);
         }
-        bvh_finish(&one, &sc.mesh);
-        ck_assert_msg(bvh_validate(&one, &sc.mesh, err, sizeof err) == 0, "%s", err);
-        bvh_free(&one);
         scene_free(&sc);
     }
+}
+END_TEST
+
+/* The adaptive bin count: K bins from 5(K-4) triangles up, 4 + n/5 below, and the
+ * same K everywhere without it. */
+START_TEST(test_node_bins)
+{
+    ck_assert_int_eq(node_bins(32, 0, 3), 32);
+    ck_assert_int_eq(node_bins(32, 1, 0), 4);
+    ck_assert_int_eq(node_bins(32, 1, 3), 4);
+    ck_assert_int_eq(node_bins(32, 1, 20), 8);
+    ck_assert_int_eq(node_bins(32, 1, 100), 24);
+    ck_assert_int_eq(node_bins(32, 1, 139), 31);
+    ck_assert_int_eq(node_bins(32, 1, 140), 32);
+    ck_assert_int_eq(node_bins(32, 1, 4000000000u), 32);
+    ck_assert_int_eq(node_bins(2, 1, 3), 2);           /* never more than K */
+    ck_assert_int_eq(node_bins(BINS_MAX, 1, 1000), 204);
+}
+END_TEST
+
+START_TEST(test_adaptive_changes_only_small_nodes)
+{
+    /* On a mesh the adaptive tree is another tree, a little worse by the SAH; on
+     * nodes that keep K bins throughout (K = 2, or 4 from any size) nothing changes. */
+    scene s;
+    char err[256];
+    ck_assert_int_eq(scene_load("random:20000:5", &s, err, sizeof err), 0);
+    bvh fixed, adapt;
+    binned_options o = { SAH_DEFAULT, BINS_DEFAULT, 1, 0 };
+    ck_assert_int_eq(build_binned(&fixed, &s.mesh, &o, err, sizeof err), 0);
+    o.adaptive = 1;
+    ck_assert_int_eq(build_binned(&adapt, &s.mesh, &o, err, sizeof err), 0);
+    ck_assert(!bvh_equal(&fixed, &adapt));
+    double sf = bvh_sah_cost(&fixed, SAH_DEFAULT), sa = bvh_sah_cost(&adapt, SAH_DEFAULT);
+    ck_assert_msg(sa >= sf * 0.99 && sa <= sf * 1.03, "SAH fixed %g, adaptive %g", sf, sa);
+    bvh_free(&fixed);
+    bvh_free(&adapt);
+    for (int k = 2; k <= 4; k += 2) {
+        o.bins = k;
+        o.adaptive = 0;
+        ck_assert_int_eq(build_binned(&fixed, &s.mesh, &o, err, sizeof err), 0);
+        o.adaptive = 1;
+        ck_assert_int_eq(build_binned(&adapt, &s.mesh, &o, err, sizeof err), 0);
+        ck_assert_msg(bvh_equal(&fixed, &adapt), "K=%d: adaptive changed the tree", k);
+        bvh_free(&fixed);
+        bvh_free(&adapt);
+    }
+    scene_free(&s);
 }
 END_TEST
 
@@ -408,7 +460,7 @@ START_TEST(test_deterministic_and_sah_terminated)
     bvh a, b;
     char err[256];
     ck_assert_int_eq(scene_load("random:5000:3", &s, err, sizeof err), 0);
-    binned_options o = { SAH_DEFAULT, 8, 1 };
+    binned_options o = { SAH_DEFAULT, 8, 1, 0 };
     ck_assert_int_eq(build_binned(&a, &s.mesh, &o, err, sizeof err), 0);
     ck_assert_int_eq(build_binned(&b, &s.mesh, &o, err, sizeof err), 0);
     ck_assert_uint_eq(a.nodes_used, b.nodes_used);
@@ -437,7 +489,7 @@ START_TEST(test_refuses_bad_input)
     mesh m;
     bvh b;
     char err[256];
-    binned_options o = { SAH_DEFAULT, 16, 1 };
+    binned_options o = { SAH_DEFAULT, 16, 1, 0 };
     ck_assert_int_eq(gen_random(&m, 10, 1), 0);
     m.tris[4].v2.z = NAN;
     err[0] = '\0';
@@ -468,6 +520,8 @@ int main(void)
     tcase_add_loop_test(tc, test_builtin_scenes, 0, NBUILTIN);
     tcase_add_loop_test(tc, test_made_scenes, 0, 8);
     tcase_add_test(tc, test_threads_same_tree);
+    tcase_add_test(tc, test_node_bins);
+    tcase_add_test(tc, test_adaptive_changes_only_small_nodes);
     tcase_add_test(tc, test_deterministic_and_sah_terminated);
     tcase_add_test(tc, test_refuses_bad_input);
     suite_add_tcase(s, tc);

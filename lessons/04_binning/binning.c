@@ -16,7 +16,9 @@
  *   out of the bins;
  * - only the bins a node occupies are swept and cleared, so that the many small
  *   nodes near the leaves cost little even with many bins;
- * - the partition has no data-dependent branch.
+ * - the partition has no data-dependent branch;
+ * - optionally (binned_options.adaptive), a small node gets fewer bins than K
+ *   (node_bins in binning.h): its sweep then costs less, for a slightly worse tree.
  * binning_threads.c builds the same tree on several threads.
  * Lecture: slides 28-32. The driver is main.c, the benchmark bench.c. */
 #include <assert.h>
@@ -222,10 +224,11 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     double area = half_area(&box);
     if (!(area > 0.0)) return 0;
     /* Step 2: the centroid bounds came with the task. Steps 3 to 5: */
-    binned_split s = binned_best_split(B->refs + first, count, area, &t->cb, B->k, B->p, bins);
+    int k = node_bins(B->k, B->adaptive, count);
+    binned_split s = binned_best_split(B->refs + first, count, area, &t->cb, k, B->p, bins);
     if (!sah_split_worth_it(B->p, &s.s, count)) return 0;       /* lesson 03's rule */
     binned_task l, r;
-    uint32_t left = binned_partition(B->refs + first, B->b->tri_idx + first, count, &s, &t->cb, B->k, &l.cb, &r.cb);
+    uint32_t left = binned_partition(B->refs + first, B->b->tri_idx + first, count, &s, &t->cb, k, &l.cb, &r.cb);
     assert(left == s.s.left_count);
     /* With consistent bins neither side can be empty; never make an empty child. */
     if (left == 0 || left == count) return 0;
@@ -313,7 +316,7 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
     r->tri_count = n;
     b->tri_count = n;
     b->nodes_used = 1;
-    binned_build B = { b, refs, o->bins, o->sah, NULL, NULL };
+    binned_build B = { b, refs, o->bins, o->adaptive != 0, o->sah, NULL, NULL };
     if (threads > 1) {
         binned_build_threads(&B, root, threads);
     } else {

@@ -35,7 +35,23 @@ typedef struct {
     sah_params sah;
     int bins;        /* K, BINS_MIN..BINS_MAX */
     int threads;     /* 1: the plain build; 2..THREADS_MAX: subtrees as tasks */
+    int adaptive;    /* 0: K bins at every node; 1: fewer at small nodes (node_bins) */
 } binned_options;
+
+/* The bins used at a node of n triangles. Fixed: K. Adaptive: min(K, 4 + n/5), so
+ * that a node of 100 triangles gets 24 and one of 20 gets 8. The sweep, the clearing
+ * and the children's boxes cost per occupied bin, and at a small node nearly every
+ * bin is occupied; the binning and the partition cost per triangle whatever K is.
+ * Embree's binned builder has the same idea with min(K, 4 + n/20) (BinMapping in
+ * its heuristic_binning.h). Measured here (best of 15 builds, 4 alternating runs,
+ * the tree's SAH against fixed K = 32): 4 + n/20 built the bunny 12% and the
+ * elephant 13% faster, at +1.7% and +2.3% SAH on the bunny and the dragon;
+ * 4 + n/5 saved 7% and 6% at +0.3% and +0.5%; 8 + n/4 saved 2%. */
+static inline int node_bins(int k, int adaptive, uint32_t n)
+{
+    uint32_t a = 4 + n / 5;
+    return adaptive && a < (uint32_t)k ? (int)a : k;
+}
 
 /* Builder for the lesson driver: opts points to a binned_options. The tree does not
  * depend on the thread count: it is the same, byte for byte. */
@@ -176,7 +192,7 @@ typedef struct binned_build binned_build;
 struct binned_build {
     bvh *b;
     prim_ref *refs;             /* in the order of b->tri_idx */
-    int k;
+    int k, adaptive;            /* binned_options' bins and adaptive */
     sah_params p;
     /* NULL: children take the next free slots (b->nodes_used), one task after the
      * other. Otherwise children go to reserved slots, and a task large enough to be

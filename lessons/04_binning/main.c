@@ -1,18 +1,20 @@
 /* LESSON 04 - binned SAH: how much tree a few bins cost, and how much time they save.
  *
  * Shows:   Wald's binned SAH build (binning.c) with K = 2, 4, 8, ..., 256 bins per
- *          axis, against lesson 02's full sweep. All of them end the recursion with
+ *          axis, and K = 32 with fewer bins at small nodes ("K32a", node_bins in
+ *          binning.h), against lesson 02's full sweep. All of them end the recursion with
  *          lesson 03's SAH rule (the sweep as "sweep-sah"), so the only difference
  *          is which planes are tried: like is compared with like. After each scene
  *          it prints the SAH excess of every K over the sweep, in %, and the build
  *          speed-up; at the end, the K the lesson picks and why (BINS_DEFAULT).
  * Slides:  28-29 (why: the sweep is O(N log N) with a large constant), 30 (binning),
  *          31 (the six steps, "efficiently and accurately"), 32 (its speed).
- * Run:     make && build/04_binning [SCENE...] [--bins K] [--threads T] [--verify]
+ * Run:     make && build/04_binning [SCENE...] [--bins K [--adaptive]] [--threads T] [--verify]
  *          e.g. build/04_binning                 (the sphere)
  *               build/04_binning bunny           (after `make scenes`)
  *               build/04_binning --all           (the curve on every scene)
  *               build/04_binning bunny --bins 8  (one K against the sweep)
+ *               build/04_binning bunny --bins 32 --adaptive (fewer bins at small nodes)
  * Prints:  the driver's table (build ms, nodes, depth, SAH cost, SAH/best, render
  *          ms, Mrays/s, nodes and triangles tested per ray, hits unlike brute force),
  *          the per-scene excess over the sweep, and the final pick of K.
@@ -38,8 +40,11 @@
 static const int bins_of[NK] = { 2, 4, 8, 16, 32, 64, 128, 256 };
 static binned_options binned[NK];
 static char names[NK][16];
+/* One more point on the curve: BINS_DEFAULT bins, fewer at small nodes (node_bins). */
+static const binned_options adaptive = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 };
+static char adaptive_name[16];
 static const sweep_options sweep_sah = { { 1.0f, 1.0f }, 0, leaf_rule_sah, NULL };
-static lesson_variant variants[NK + 1];
+static lesson_variant variants[NK + 2];
 static int threads = 1, one_k = 0;
 
 /* The binned builder takes the SAH constants of the command line (--ctrav, --cisect),
@@ -53,8 +58,11 @@ static int build_binned_driver(bvh *b, const mesh *m, const void *opts, char *er
     return build_binned(b, m, &o, err, errlen);
 }
 
+static int one_adaptive = 0;
+
 static int parse_option(int argc, char **argv, int *i)
 {
+    if (!strcmp(argv[*i], "--adaptive")) { one_adaptive = 1; return 1; }
     int *target = !strcmp(argv[*i], "--bins") ? &one_k : !strcmp(argv[*i], "--threads") ? &threads : NULL;
     if (!target) return 0;
     if (*i + 1 >= argc) return -1;
@@ -72,7 +80,7 @@ static int parse_option(int argc, char **argv, int *i)
  * are left out of the summary and of the excess plot. */
 #define SUMMARY_MIN_TRIS 1000
 static plot excess_plot;
-static struct { double excess_sum, time_sum; int n; } across[NK];
+static struct { double excess_sum, time_sum; int n; } across[NK + 1];   /* [NK]: adaptive */
 
 static void after_scene(const lesson *L, const char *scene, const mesh *m, const variant_result *r, int n)
 {
@@ -100,8 +108,8 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
         printf("  %-5s %+7.2f%%  %6.2f ms  %5.1fx faster\n", r[k].builder, excess, r[k].build.median_ms,
                r[k].build.median_ms > 0 ? ref->build.median_ms / r[k].build.median_ms : 0.0);
         if (ps) plot_add_point(ps, r[k].build.median_ms, excess, r[k].builder + 1);
-        for (int q = 0; q < NK; q++)
-            if (strcmp(r[k].builder, names[q]) == 0) {
+        for (int q = 0; q <= NK; q++)
+            if (strcmp(r[k].builder, q < NK ? names[q] : adaptive_name) == 0) {
                 across[q].excess_sum += excess;
                 across[q].time_sum += r[k].build.median_ms / fastest;
                 across[q].n++;
@@ -140,6 +148,10 @@ static void summary(void)
         printf(" Halving it to K = %d would save %.0f%% of that time and raise the excess to %+.2f%%.",
                bins_of[pick - 1], 100.0 * (1.0 - across[pick - 1].time_sum / across[pick].time_sum),
                across[pick - 1].excess_sum / across[pick - 1].n);
+    if (across[NK].n)
+        printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, at %.2fx.",
+               adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), across[NK].excess_sum / across[NK].n,
+               across[NK].time_sum / across[NK].n);
     printf("\nThe bar is 2%% of Embree's tree, which was 0.35-0.71%% above the sweep's on the real meshes\n"
            "(Embree's SAH as `make bench` prints it).\n"
            "BINS_DEFAULT is %d%s.\n", BINS_DEFAULT,
@@ -162,17 +174,22 @@ int main(int argc, char **argv)
     int nv = 0;
     static char one_name[16];
     static binned_options one;
+    for (int i = 1; i < argc; i++) one_adaptive |= !strcmp(argv[i], "--adaptive");
     if (one_k > 0) {
         one.bins = one_k;
-        snprintf(one_name, sizeof one_name, "K%d", one_k);
+        one.adaptive = one_adaptive;
+        snprintf(one_name, sizeof one_name, "K%d%s", one_k, one_adaptive ? "a" : "");
         variants[nv++] = (lesson_variant){ one_name, build_binned_driver, &one, 0 };
     } else {
         for (int q = 0; q < NK; q++) variants[nv++] = (lesson_variant){ names[q], build_binned_driver, &binned[q], 0 };
+        snprintf(adaptive_name, sizeof adaptive_name, "K%da", BINS_DEFAULT);
+        variants[nv++] = (lesson_variant){ adaptive_name, build_binned_driver, &adaptive, 0 };
     }
     variants[nv++] = (lesson_variant){ "sweep-sah", build_sweep_cli, &sweep_sah, 0 };
     static char help[256];
     snprintf(help, sizeof help,
              "  --bins K         one bin count (%d..%d) against the sweep, instead of the whole curve\n"
+             "  --adaptive       with --bins: fewer bins at small nodes, min(K, 4 + N/5) (binning.h)\n"
              "  --threads T      build with T threads (1..%d; the tree is the same)\n",
              BINS_MIN, BINS_MAX, THREADS_MAX);
     static lesson L;
