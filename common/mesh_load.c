@@ -340,7 +340,8 @@ static char *off_more(reader *r, char *s, int free_form)
  * are ignored. Geomview's definition is free form, though: plain OFF may put several
  * vertices on a line or split one across lines. free_form reads it that way: the
  * numbers of vertices and of a face's indices run on across lines (a face's colour
- * is still the rest of the line its last index is on). */
+ * is still the rest of the line its last index is on). The counts stay on one line
+ * (the keyword's or the next) in both layouts. */
 static int parse_off_layout(reader *r, work *w, int free_form)
 {
     char *s = next_content(r);
@@ -428,8 +429,10 @@ static int parse_tri(reader *r, work *w)
     return 0;
 }
 
-/* Read, parse, and only then hand the triangles over to *m. */
-static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse)(reader *, work *))
+/* Read, parse, and only then hand the triangles over to *m. *parse_failed (when
+ * given) tells whether it was the parse that failed, rather than reading the file. */
+static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse)(reader *, work *),
+                int *parse_failed)
 {
     reader r;
     work w = { { NULL, 0, 0, sizeof(tri) }, { NULL, 0, 0, sizeof(vec3) },
@@ -437,7 +440,8 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
     memset(m, 0, sizeof *m);
     if (err && errlen) err[0] = '\0';
     int rc = open_reader(&r, path, err, errlen);
-    if (rc == 0) rc = parse(&r, &w);
+    if (parse_failed) *parse_failed = 0;
+    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = 1;
     if (rc == 0 && w.tris.n > 0) {
         tri *t = realloc(w.tris.data, w.tris.n * sizeof *t);   /* give back the slack */
         if (t) w.tris.data = t;
@@ -457,18 +461,21 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
     return rc;
 }
 
-int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_obj); }
-/* One vertex or face per line first. When that fails, the free-form layout; if it
- * fails too, the first attempt's error is reported, the usual layout being far the
- * likelier intent. */
+int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_obj, NULL); }
+/* One vertex or face per line first. When that layout does not parse, the free-form
+ * one; if that fails too, the first attempt's error is reported (the free form's
+ * own messages are never shown). The usual layout is far the likelier intent, and
+ * its error names the line where a damaged line-layout file goes wrong, where the
+ * free form may run on past it. */
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen)
 {
-    if (load(path, m, err, errlen, parse_off_lines) == 0) return 0;
-    if (load(path, m, NULL, 0, parse_off_free) != 0) return -1;
+    int parse_failed;
+    if (load(path, m, err, errlen, parse_off_lines, &parse_failed) == 0) return 0;
+    if (!parse_failed || load(path, m, NULL, 0, parse_off_free, NULL) != 0) return -1;
     if (err && errlen) err[0] = '\0';
     return 0;
 }
-int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_tri); }
+int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_tri, NULL); }
 
 /* Does path end in ".ext", ignoring case? */
 static int has_ext(const char *path, const char *ext)

@@ -93,7 +93,7 @@ int plot_write(const plot *p, const char *base)
     for (int i = 0; i < p->nseries; i++) {
         fprintf(f, "%s", i ? ", \\\n     " : "");
         put_quoted(f, dat);
-        fprintf(f, " index %d using 1:2 with linespoints title ", i);
+        fprintf(f, " index %d using 1:2 with %s title ", i, p->series[i].points_only ? "points" : "linespoints");
         put_quoted(f, p->series[i].name);
         fprintf(f, ", \"\" index %d using 1:2:3 with labels offset char 0.5,0.6 left font \",8\" notitle", i);
     }

@@ -11,6 +11,7 @@ typedef struct {
     int n;
     double x[PLOT_MAX_POINTS], y[PLOT_MAX_POINTS];
     char label[PLOT_MAX_POINTS][24];      /* printed beside each point */
+    int points_only;                      /* 1: points without a line through them */
 } plot_series;
 
 typedef struct {

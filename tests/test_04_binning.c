@@ -324,10 +324,11 @@ static void check_tree(const mesh *m, const char *what, int k, int threads, int 
     binned_options o = { SAH_DEFAULT, k, threads, adaptive };
     ck_assert_msg(build_binned(&b, m, &o, err, sizeof err) == 0, "%s: %s", what, err);
     bvh_finish(&b, m);
-    ck_assert_msg(bvh_validate(&b, m, err, sizeof err) == 0, "%s K=%d: %s", what, k, err);
+    const char *a = adaptive ? " adaptive" : "";
+    ck_assert_msg(bvh_validate(&b, m, err, sizeof err) == 0, "%s K=%d%s: %s", what, k, a, err);
     unsigned long dw = bvh_differ_from_brute(&b, m, TRI_WATERTIGHT, 600, 5);
     unsigned long dm = bvh_differ_from_brute(&b, m, TRI_MOLLER, 200, 6);
-    ck_assert_msg(dw == 0 && dm == 0, "%s K=%d: %lu watertight and %lu Moller hits differ", what, k, dw, dm);
+    ck_assert_msg(dw == 0 && dm == 0, "%s K=%d%s: %lu watertight and %lu Moller hits differ", what, k, a, dw, dm);
     bvh_free(&b);
 }
 
@@ -394,7 +395,7 @@ START_TEST(test_threads_same_tree)
                 ck_assert_msg(memcmp(many.nodes, one.nodes, one.nodes_used * sizeof *one.nodes) == 0,
                               "%s: %d threads (adaptive %d), nodes differ", specs[s], t, adaptive);
                 ck_assert_msg(memcmp(many.tri_idx, one.tri_idx, one.tri_count * sizeof *one.tri_idx) == 0,
-                              "%s: %d threads, tri_idx differs", specs[s], t);
+                              "%s: %d threads (adaptive %d), tri_idx differs", specs[s], t, adaptive);
                 bvh_free(&many);
             }
             bvh_finish(&one, &sc.mesh);
@@ -423,10 +424,24 @@ START_TEST(test_node_bins)
 }
 END_TEST
 
+/* Walk the first `levels` levels of two trees side by side: the same boxes and
+ * triangle counts. */
+static int same_top(const bvh *a, const bvh *b, uint32_t na, uint32_t nb, int levels)
+{
+    const bvh_node *x = &a->nodes[na], *y = &b->nodes[nb];
+    if (memcmp(x->bmin, y->bmin, sizeof x->bmin) || memcmp(x->bmax, y->bmax, sizeof x->bmax)) return 0;
+    if (x->tri_count != y->tri_count) return 0;
+    if (levels == 0 || x->tri_count) return 1;
+    return same_top(a, b, x->left_first, y->left_first, levels - 1) &&
+           same_top(a, b, x->left_first + 1, y->left_first + 1, levels - 1);
+}
+
 START_TEST(test_adaptive_changes_only_small_nodes)
 {
-    /* On a mesh the adaptive tree is another tree, a little worse by the SAH; on
-     * nodes that keep K bins throughout (K = 2, or 4 from any size) nothing changes. */
+    /* With adaptive bins the tree is another one, a little worse by the SAH, but
+     * nodes of at least 5(K-4) triangles split as with K bins: on 20000 triangles the
+     * first four levels (nodes of about 1250 and more) are the same. With K <= 4
+     * node_bins is K at every size, and the trees are equal. */
     scene s;
     char err[256];
     ck_assert_int_eq(scene_load("random:20000:5", &s, err, sizeof err), 0);
@@ -436,6 +451,7 @@ START_TEST(test_adaptive_changes_only_small_nodes)
     o.adaptive = 1;
     ck_assert_int_eq(build_binned(&adapt, &s.mesh, &o, err, sizeof err), 0);
     ck_assert(!bvh_equal(&fixed, &adapt));
+    ck_assert(same_top(&fixed, &adapt, 0, 0, 4));
     double sf = bvh_sah_cost(&fixed, SAH_DEFAULT), sa = bvh_sah_cost(&adapt, SAH_DEFAULT);
     ck_assert_msg(sa >= sf * 0.99 && sa <= sf * 1.03, "SAH fixed %g, adaptive %g", sf, sa);
     bvh_free(&fixed);

@@ -53,8 +53,8 @@ static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", 
 typedef struct { double wall, cpu; } build_time;
 
 /* The timed build: BINS_DEFAULT bins, fewer at small nodes. The adaptive count
- * builds 6-13% faster than the fixed one for +0.1-0.5% SAH (node_bins, and
- * build/04_binning's curve, where it is "K32a"). */
+ * builds about 6% faster than the fixed one, at +0.3-0.5% SAH (node_bins gives the
+ * figures; build/04_binning's curve has it as "K32a"). */
 static const binned_options timed_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 };
 /* The tree traversal runs on: the better one, fixed K. */
 static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
@@ -360,13 +360,15 @@ static double float_unit(const tri *tr, const double o[3])
 }
 
 /* One ray against one triangle's plane, in double: the distance t, and how far the
- * point at a given distance `t_at` lies from the plane, in float units. 0 when the
- * ray is parallel or the triangle has no area. */
+ * point at a given distance `t_at` lies from the plane, in float units. Returns 1;
+ * 0 when the ray is parallel to the plane; -1 when the triangle has no area (the
+ * differences and products of floats are exact in double, so n == 0 means that). */
 static int plane_double(const tri *tr, const double o[3], const double d[3], double t_at, double *t, double *off)
 {
     double e1[3] = { (double)tr->v1.x - tr->v0.x, (double)tr->v1.y - tr->v0.y, (double)tr->v1.z - tr->v0.z };
     double e2[3] = { (double)tr->v2.x - tr->v0.x, (double)tr->v2.y - tr->v0.y, (double)tr->v2.z - tr->v0.z };
     double n[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
+    if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0) return -1;
     double nd = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
     if (nd == 0.0) return 0;
     double w[3] = { (double)tr->v0.x - o[0], (double)tr->v0.y - o[1], (double)tr->v0.z - o[2] };
@@ -379,7 +381,8 @@ static int plane_double(const tri *tr, const double o[3], const double d[3], dou
 /* How far inside its triangle the ray passes, seen along the ray: the triangle is
  * projected onto the plane through the origin perpendicular to d, and the margin is
  * the ray's distance from the nearest edge there (negative: outside), in float
- * units. NaN when the projection has no area: the ray runs in the triangle's plane. */
+ * units. NaN when the projection has no area (the ray runs in the triangle's plane)
+ * or d is not a direction. */
 static double edge_margin(const tri *tr, const double o[3], const double d[3])
 {
     /* An orthonormal pair (x, y) perpendicular to d. */
@@ -398,15 +401,16 @@ static double edge_margin(const tri *tr, const double o[3], const double d[3])
         py[i] = w[0] * y[0] + w[1] * y[1] + w[2] * y[2];
     }
     double area = (px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]);
-    if (area == 0.0) return NAN;
+    if (!(area != 0.0)) return NAN;                 /* also a NaN area */
     double margin = INFINITY;
     for (int i = 0; i < 3; i++) {
         int j = (i + 1) % 3;
         double ex = px[j] - px[i], ey = py[j] - py[i];
         /* Signed distance of the ray (the projected origin, 0) from edge i -> j,
-         * positive on the triangle's side. */
+         * positive on the triangle's side; a NaN one makes the margin NaN. */
         double dist = (ey * px[i] - ex * py[i]) / sqrt(ex * ex + ey * ey);
-        margin = fmin(margin, area > 0.0 ? dist : -dist);
+        if (area < 0.0) dist = -dist;
+        if (!(dist >= margin)) margin = dist;
     }
     return margin / float_unit(tr, o);
 }
@@ -421,16 +425,20 @@ static double edge_margin(const tri *tr, const double o[3], const double d[3])
 enum { RIGHT, GRAZING, WRONG };
 
 /* Judge a float answer against the double-precision closest hit `ref`. WRONG: a
- * hit on a point that is not on its triangle (or off its plane), or a clear hit in
- * front of the answer missed (on another triangle); GRAZING: differs from the reference, but only on a
- * ray within GRAZE of an edge, or in a triangle's plane; RIGHT otherwise. */
+ * hit at a distance that is not a positive number, on a triangle without area, on a
+ * point that is not on its triangle (or off its plane), or a clear hit in front of
+ * the answer missed (on another triangle); GRAZING: differs from the reference, but
+ * only on a ray within GRAZE of an edge, or in a triangle's plane; RIGHT otherwise. */
 static int judge(const mesh *m, const double o[3], const double d[3], const hit *h, hit_d ref)
 {
     double t, off, tr = INFINITY, wr = INFINITY;
     if (ref.prim != NO_HIT) { tr = ref.t; wr = edge_margin(&m->tris[ref.prim], o, d); }
     int ref_clear = wr >= GRAZE;           /* false for NaN: a ray in the plane */
     if (h->prim == NO_HIT) return ref.prim == NO_HIT ? RIGHT : ref_clear ? WRONG : GRAZING;
-    if (!plane_double(&m->tris[h->prim], o, d, h->t, &t, &off)) return WRONG;
+    if (!(h->t > 0.0f && h->t <= FLT_MAX)) return WRONG;               /* NaN, behind, inf */
+    int plane = plane_double(&m->tris[h->prim], o, d, h->t, &t, &off);
+    if (plane < 0) return WRONG;
+    if (plane == 0) return GRAZING;                                     /* the ray in the plane */
     if (fabs(t - h->t) > 1e-5 * t + 1e-7 && off > GRAZE) return WRONG;
     double w = edge_margin(&m->tris[h->prim], o, d);
     if (w < -GRAZE) return WRONG;
@@ -438,10 +446,11 @@ static int judge(const mesh *m, const double o[3], const double d[3], const hit 
      * than float precision (two triangles that cross there). */
     if (ref.prim != NO_HIT && ref.prim != h->prim && tr < h->t * (1.0 - 1e-5)) {
         double tr2, off_ref;
-        int near_plane = plane_double(&m->tris[ref.prim], o, d, h->t, &tr2, &off_ref) && off_ref <= GRAZE;
+        int near_plane = plane_double(&m->tris[ref.prim], o, d, h->t, &tr2, &off_ref) > 0 && off_ref <= GRAZE;
         return ref_clear && !near_plane ? WRONG : GRAZING;
     }
-    return !(w >= 0.0) || (ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr) ? GRAZING : RIGHT;
+    int other_tri = ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr;
+    return !(w >= 0.0) || other_tri ? GRAZING : RIGHT;
 }
 
 /* Two answers are the same when both miss or both hit at the same t. */
@@ -652,15 +661,20 @@ int main(int argc, char **argv)
                ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri);
 #endif
         fflush(stdout);
-        /* Traversal runs on the fixed-K tree (traced_build). */
+        /* Traversal runs on the fixed-K tree (traced_build), checked like the others. */
         bvh_free(&all[si].tree);
-        if (build_binned(&all[si].tree, m, &traced_build, err, sizeof err) != 0) {
-            fprintf(stderr, "%s: build failed: %s\n", tag, err);
+        int traced = build_binned(&all[si].tree, m, &traced_build, err, sizeof err);
+        if (traced == 0) {
+            bvh_finish(&all[si].tree, m);
+            traced = bvh_validate(&all[si].tree, m, err, sizeof err);
+        }
+        if (traced != 0) {
+            fprintf(stderr, "%s: the tree for traversal: %s\n", tag, err);
+            bvh_free(&all[si].tree);
+            scene_free(&all[si].s);
             all[si].ok = 0;
             fail = 1;
-            continue;
         }
-        bvh_finish(&all[si].tree, m);
     }
     printf("ours/emb: build time ratio, wall clock (below 1: ours faster); cpu o/e: the same ratio of the threads'\n"
            "CPU times, which leaves out waiting for a core on a busy machine. SAH o/e: SAH of our tree over Embree's\n"

@@ -17,12 +17,13 @@
  *               build/04_binning bunny --bins 32 --adaptive (fewer bins at small nodes)
  * Prints:  the driver's table (build ms, nodes, depth, SAH cost, SAH/best, render
  *          ms, Mrays/s, nodes and triangles tested per ray, hits unlike brute force),
- *          the per-scene excess over the sweep, and the final pick of K.
+ *          the per-scene excess over the sweep, and the final pick of K (with
+ *          K32a's mean excess and time beside it).
  * Writes:  the driver's pictures of every builder side by side (out/04_binning_*.png),
  *          out/04_binning.csv, out/04_binning_sah_vs_build.png (SAH/best against
  *          build ms, one line per scene) and out/04_binning_excess_vs_build.png
  *          (SAH excess over the sweep in % against build ms: one point per K, one
- *          line per scene).
+ *          line per scene; K32a as separate points, one per scene).
  * Keys:    none of its own; with --window the driver's (`--help` lists them).
  * Speed against Intel Embree, two threads and traversal: `make bench`
  * (lessons/04_binning/bench.c). */
@@ -80,6 +81,7 @@ static int parse_option(int argc, char **argv, int *i)
  * are left out of the summary and of the excess plot. */
 #define SUMMARY_MIN_TRIS 1000
 static plot excess_plot;
+static plot_series *adaptive_points;    /* K32a: one point per scene, off the scenes' lines */
 static struct { double excess_sum, time_sum; int n; } across[NK + 1];   /* [NK]: adaptive */
 
 static void after_scene(const lesson *L, const char *scene, const mesh *m, const variant_result *r, int n)
@@ -107,7 +109,11 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
         double excess = 100.0 * (r[k].metrics.sah / ref->metrics.sah - 1.0);
         printf("  %-5s %+7.2f%%  %6.2f ms  %5.1fx faster\n", r[k].builder, excess, r[k].build.median_ms,
                r[k].build.median_ms > 0 ? ref->build.median_ms / r[k].build.median_ms : 0.0);
-        if (ps) plot_add_point(ps, r[k].build.median_ms, excess, r[k].builder + 1);
+        int is_adaptive = strcmp(r[k].builder, adaptive_name) == 0;
+        if (is_adaptive && !adaptive_points && (adaptive_points = plot_add_series(&excess_plot, adaptive_name)))
+            adaptive_points->points_only = 1;
+        if (is_adaptive) plot_add_point(adaptive_points, r[k].build.median_ms, excess, scene);
+        else if (ps) plot_add_point(ps, r[k].build.median_ms, excess, r[k].builder + 1);
         for (int q = 0; q <= NK; q++)
             if (strcmp(r[k].builder, q < NK ? names[q] : adaptive_name) == 0) {
                 across[q].excess_sum += excess;
@@ -175,6 +181,10 @@ int main(int argc, char **argv)
     static char one_name[16];
     static binned_options one;
     for (int i = 1; i < argc; i++) one_adaptive |= !strcmp(argv[i], "--adaptive");
+    if (one_adaptive && one_k == 0) {
+        fprintf(stderr, "04_binning: --adaptive goes with --bins K (the whole curve has K%da already)\n", BINS_DEFAULT);
+        return 2;
+    }
     if (one_k > 0) {
         one.bins = one_k;
         one.adaptive = one_adaptive;
@@ -186,7 +196,7 @@ int main(int argc, char **argv)
         variants[nv++] = (lesson_variant){ adaptive_name, build_binned_driver, &adaptive, 0 };
     }
     variants[nv++] = (lesson_variant){ "sweep-sah", build_sweep_cli, &sweep_sah, 0 };
-    static char help[256];
+    static char help[512];
     snprintf(help, sizeof help,
              "  --bins K         one bin count (%d..%d) against the sweep, instead of the whole curve\n"
              "  --adaptive       with --bins: fewer bins at small nodes, min(K, 4 + N/5) (binning.h)\n"
