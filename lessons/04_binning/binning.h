@@ -43,10 +43,11 @@ typedef struct {
  * and the children's boxes cost per occupied bin, and at a small node nearly every
  * bin is occupied; the binning and the partition cost per triangle whatever K is.
  * Embree's binned builder has the same idea with min(K, 4 + n/20) (BinMapping in
- * its heuristic_binning.h). Measured here (best of 15 builds, 4 alternating runs,
- * the tree's SAH against fixed K = 32): 4 + n/20 built the bunny 12% and the
- * elephant 13% faster, at +1.7% and +2.3% SAH on the bunny and the dragon;
- * 4 + n/5 saved 7% and 6% at +0.3% and +0.5%; 8 + n/4 saved 2%. */
+ * its heuristic_binning.h). Measured here against fixed K = 32 (build time: the
+ * median of 4 alternating runs of best-of-15 builds, on the bunny and the elephant;
+ * SAH on the four real meshes): 4 + n/20 builds 12% faster, at +1.6% to +2.3% SAH;
+ * 4 + n/5 (this one) 6-7% faster, at +0.3% to +0.5%; 8 + n/4 2% faster, at +0.1%
+ * (bunny and dragon). */
 static inline int node_bins(int k, int adaptive, uint32_t n)
 {
     uint32_t a = 4 + n / 5;
