@@ -7,7 +7,8 @@
  * whole file has parsed: on any error the caller gets nothing but the message.
  *
  * Decisions worth knowing:
- *  - '#' starts a comment anywhere on a line, in all three formats.
+ *  - '#' starts a comment anywhere on a line, in all three formats. Lines end in
+ *    LF, CRLF or a lone CR.
  *  - Numbers are read with strtod in the C locale (a program that calls setlocale
  *    with a comma-decimal locale would break every text mesh format anyway).
  *  - Coordinates must be finite floats: NaN, inf and overflow such as 1e99 are
@@ -128,6 +129,9 @@ static int open_reader(reader *r, const char *path, char *err, size_t errlen)
     long line = 1;
     for (size_t i = 0; i < len; i++) {
         unsigned char c = (unsigned char)r->buf[i];
+        /* A CR not followed by LF ends a line too (classic Mac OS files): read as one
+         * line, such a file would lose everything after its first statement. */
+        if (c == '\r' && r->buf[i + 1] != '\n') r->buf[i] = '\n', c = '\n';
         if (c == '\n') line++;
         else if ((c < 0x20 && !is_blank(c)) || c == 0x7f) {
             r->line = line;

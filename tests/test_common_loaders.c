@@ -238,6 +238,22 @@ START_TEST(obj_short_faces)
 }
 END_TEST
 
+/* Lone CRs end lines too (classic Mac OS): otherwise such a file is one line, and
+ * everything after its first statement is lost without a word. */
+START_TEST(cr_only_line_ends)
+{
+    mesh m = load_ok("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rv 0 0 1\rf 1 2 3\rf 1 2 4\r", 2);
+    ck_assert(vec_eq(m.tris[1].v2, 0, 0, 1));
+    mesh_free(&m);
+    m = load_ok("cr.off", "OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2", 1);
+    mesh_free(&m);
+    m = load_ok("cr.tri", "0 0 0 1 0 0 0 1 0\r0 0 1 1 0 1 0 1 1\r", 2);
+    mesh_free(&m);
+    fail_text("crbad.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 7\r", ":4:", "out of range");
+    fail_text("mixed.obj", "v 0 0 0\r\nv 1 0 0\rv 0 1 0\nf 1 2 x\n", ":4:", "bad vertex index 'x'");
+}
+END_TEST
+
 START_TEST(obj_crlf_error_lines)
 {
     fail_text("crlfbad.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 7\r\n", ":4:", "out of range");
@@ -596,6 +612,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, obj_bad_indices);
     tcase_add_test(tc, obj_short_faces);
     tcase_add_test(tc, obj_crlf_error_lines);
+    tcase_add_test(tc, cr_only_line_ends);
     tcase_add_test(tc, obj_line_continuation);
     tcase_add_test(tc, off_counts_on_next_line);
     tcase_add_test(tc, off_counts_on_header_line);
