@@ -220,19 +220,22 @@ typedef struct { uint32_t node; float entry; } stack_entry;
  * from its run-to-run spread. Elsewhere, ray_box_entry twice. */
 #ifdef __SSE2__
 #include <emmintrin.h>
-typedef struct { __m128 o, rd, sign, xyz; } pair_ray;
+typedef struct { __m128 o, rd, rs, sign, xyz; } pair_ray;
 static inline pair_ray pair_ray_make(const ray *r)
 {
     pair_ray p;
     p.o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
     p.rd = _mm_setr_ps(r->rd.x, r->rd.y, r->rd.z, 0.0f);
+    p.rs = _mm_setr_ps(r->rs.x, r->rs.y, r->rs.z, 1.0f);
     p.sign = _mm_castsi128_ps(_mm_setr_epi32(-r->sign[0], -r->sign[1], -r->sign[2], 0));
     /* The fourth lane holds left_first or tri_count: cleared, it cannot be a
      * subnormal float, which would slow the arithmetic down on some processors. */
     p.xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
     return p;
 }
-static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tmax, float d[2])
+/* scaled: the ray's slab scale rs is not all 1 (ray.h); a constant at each call, so
+ * the usual rays pay nothing for it. */
+static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tmax, float d[2], int scaled)
 {
     __m128 a0 = _mm_loadu_ps(pair[0].bmin), a1 = _mm_loadu_ps(pair[0].bmax);
     __m128 b0 = _mm_loadu_ps(pair[1].bmin), b1 = _mm_loadu_ps(pair[1].bmax);
@@ -241,10 +244,16 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tma
     __m128 an = _mm_and_ps(_mm_xor_ps(a0, da), r->xyz), af = _mm_and_ps(_mm_xor_ps(a1, da), r->xyz);
     __m128 bn = _mm_and_ps(_mm_xor_ps(b0, db), r->xyz), bf = _mm_and_ps(_mm_xor_ps(b1, db), r->xyz);
     __m128 pad = _mm_set1_ps(SLAB_FAR_PAD);
-    __m128 tna = _mm_mul_ps(_mm_sub_ps(an, r->o), r->rd);
-    __m128 tnb = _mm_mul_ps(_mm_sub_ps(bn, r->o), r->rd);
-    __m128 tfa = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(af, r->o), r->rd), pad);
-    __m128 tfb = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(bf, r->o), r->rd), pad);
+    __m128 wna = _mm_sub_ps(an, r->o), wnb = _mm_sub_ps(bn, r->o);
+    __m128 wfa = _mm_sub_ps(af, r->o), wfb = _mm_sub_ps(bf, r->o);
+    if (scaled) {
+        wna = _mm_mul_ps(wna, r->rs); wnb = _mm_mul_ps(wnb, r->rs);
+        wfa = _mm_mul_ps(wfa, r->rs); wfb = _mm_mul_ps(wfb, r->rs);
+    }
+    __m128 tna = _mm_mul_ps(wna, r->rd);
+    __m128 tnb = _mm_mul_ps(wnb, r->rd);
+    __m128 tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rd), pad);
+    __m128 tfb = _mm_mul_ps(_mm_mul_ps(wfb, r->rd), pad);
     /* Lanes 0 and 1 now carry box a and box b. Fold in x, then y, then z; max(new,
      * acc) keeps acc when new is NaN, as "tn > t0 ? tn : t0" does. */
     __m128 nlo = _mm_unpacklo_ps(tna, tnb), nhi = _mm_unpackhi_ps(tna, tnb);
@@ -263,8 +272,9 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tma
 #else
 typedef const ray *pair_ray;
 static inline pair_ray pair_ray_make(const ray *r) { return r; }
-static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tmax, float d[2])
+static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tmax, float d[2], int scaled)
 {
+    (void)scaled;
     d[0] = ray_box_entry(*r, pair[0].bmin, pair[0].bmax, tmax);
     d[1] = ray_box_entry(*r, pair[1].bmin, pair[1].bmax, tmax);
 }
@@ -273,11 +283,18 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tma
 void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float d[2])
 {
     pair_ray p = pair_ray_make(r);
-    pair_entry(&p, pair, tmax, d);
+    pair_entry(&p, pair, tmax, d, r->scaled);
 }
 
-static int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h,
-                    int any, trav_stats *stats)
+/* Inlined into traverse_plain and traverse_scaled, so that `scaled` is a constant
+ * in each (gcc and clang); elsewhere an ordinary function. */
+#if defined(__GNUC__)
+#define TRAVERSE_INLINE static inline __attribute__((always_inline))
+#else
+#define TRAVERSE_INLINE static
+#endif
+TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h,
+                             int any, trav_stats *stats, int scaled)
 {
     stack_entry local[LOCAL_STACK];
     stack_entry *stack = local;
@@ -307,7 +324,7 @@ static int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hi
             PREFETCH(&nodes[nodes[left].left_first]);
             PREFETCH(&nodes[nodes[left + 1].left_first]);
             float d[2];
-            pair_entry(&pr, &nodes[left], tmax, d);
+            pair_entry(&pr, &nodes[left], tmax, d, scaled);
             float d1 = d[0], d2 = d[1];
             visited += 2;
             uint32_t c1 = left, c2 = left + 1;
@@ -336,13 +353,24 @@ done:
     return found;
 }
 
+static int traverse_plain(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, int any,
+                          trav_stats *stats)
+{
+    return traverse(b, m, r, test, h, any, stats, 0);
+}
+static int traverse_scaled(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, int any,
+                           trav_stats *stats)
+{
+    return traverse(b, m, r, test, h, any, stats, 1);
+}
+
 void bvh_intersect(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, trav_stats *stats)
 {
-    traverse(b, m, r, test, h, 0, stats);
+    (r->scaled ? traverse_scaled : traverse_plain)(b, m, r, test, h, 0, stats);
 }
 
 int bvh_occluded(const bvh *b, const mesh *m, const ray *r, tri_test test, float tmax, trav_stats *stats)
 {
     hit h = hit_none(tmax);
-    return traverse(b, m, r, test, &h, 1, stats);
+    return (r->scaled ? traverse_scaled : traverse_plain)(b, m, r, test, &h, 1, stats);
 }

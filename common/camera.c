@@ -5,19 +5,57 @@
 #include "brute.h"
 #include "camera.h"
 
+/* The unit normal of a triangle, formed in double: in float, the cross product of a
+ * triangle 1e-37 across underflows to zero, and shading showed it black. */
+static vec3 tri_normal(const tri *t)
+{
+    double a[3], b[3];
+    for (int k = 0; k < 3; k++) {
+        a[k] = (double)v3_axis(t->v1, k) - v3_axis(t->v0, k);
+        b[k] = (double)v3_axis(t->v2, k) - v3_axis(t->v0, k);
+    }
+    double n[3] = { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0.0)) return v3(0.0f, 0.0f, 0.0f);
+    return v3((float)(n[0] / len), (float)(n[1] / len), (float)(n[2] / len));
+}
+
 camera camera_frame(aabb bounds)
 {
     camera c;
     c.fov_deg = 45.0f;
     c.up = v3(0.0f, 1.0f, 0.0f);
     if (aabb_is_empty(bounds)) bounds.min = bounds.max = v3(0.0f, 0.0f, 0.0f);
-    c.target = aabb_centroid(bounds);
-    float radius = 0.5f * v3_length(aabb_extent(bounds));
-    if (!(radius > 0.0f)) radius = 1.0f;
+    /* In double: the centre, size and eye of a scene near FLT_MAX overflow in float,
+     * and the size of one near 1e-36 underflows. */
+    double centre[3], e2 = 0.0;
+    for (int k = 0; k < 3; k++) {
+        double lo = v3_axis(bounds.min, k), hi = v3_axis(bounds.max, k);
+        centre[k] = 0.5 * lo + 0.5 * hi;
+        e2 += (hi - lo) * (hi - lo);
+    }
+    double radius = 0.5 * sqrt(e2);
+    if (!(radius > 0.0)) radius = 1.0;
     /* Distance at which a sphere of this radius just fits the vertical field of view. */
-    float dist = radius / sinf(0.5f * c.fov_deg * 3.14159265f / 180.0f);
-    vec3 dir = v3_normalize(v3(0.35f, 0.3f, 1.0f));
-    c.eye = v3_add(c.target, v3_scale(dir, dist));
+    double half_fov = 0.5 * c.fov_deg * 3.14159265358979 / 180.0;
+    double dist = radius / sin(half_fov);
+    const double dlen = sqrt(0.35 * 0.35 + 0.3 * 0.3 + 1.0);
+    const double dir[3] = { 0.35 / dlen, 0.3 / dlen, 1.0 / dlen };
+    /* The eye must be a float, with room for the differences the rays make: within
+     * FLT_MAX / 4 per axis. A scene too large for that is seen from closer, with the
+     * field of view widened to keep its bounding sphere in sight (up to 150 degrees). */
+    double room = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        double r = (0.25 * FLT_MAX - fabs(centre[k])) / dir[k];
+        if (r < room) room = r > 0.0 ? r : 0.0;
+    }
+    if (dist > room) {
+        dist = room;
+        double fov = radius < dist ? 2.0 * asin(radius / dist) * 180.0 / 3.14159265358979 : 150.0;
+        c.fov_deg = (float)(fov < 150.0 ? fov : 150.0);
+    }
+    c.target = v3((float)centre[0], (float)centre[1], (float)centre[2]);
+    c.eye = v3((float)(centre[0] + dir[0] * dist), (float)(centre[1] + dir[1] * dist), (float)(centre[2] + dir[2] * dist));
     return c;
 }
 
@@ -98,7 +136,7 @@ void shade_frame(const frame *f, const mesh *m, const camera *c, image *out)
                 continue;
             }
             const tri *t = &m->tris[h->prim];
-            vec3 n = v3_normalize(v3_cross(v3_sub(t->v1, t->v0), v3_sub(t->v2, t->v0)));
+            vec3 n = tri_normal(t);
             vec3 d = v3_normalize(v3_add(cb.corner, v3_add(v3_scale(cb.du, x + 0.5f), v3_scale(cb.dv, y + 0.5f))));
             /* A headlight: brightness is |N.D|, so both sides of a triangle light up. */
             float s = 0.15f + 0.85f * fabsf(v3_dot(n, d));

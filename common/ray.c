@@ -4,6 +4,8 @@
 #include "ray.h"
 
 static float safe_recip(float x) { return x != 0.0f ? 1.0f / x : copysignf(INFINITY, x); }
+/* The slab test's scale for one axis (see ray.h): 2^64 where 1/d could overflow. */
+static float slab_scale(float x) { return x != 0.0f && fabsf(x) < 0x1p-127f ? 0x1p64f : 1.0f; }
 
 ray ray_make(vec3 o, vec3 d)
 {
@@ -13,7 +15,9 @@ ray ray_make(vec3 o, vec3 d)
     /* A zero component gets the reciprocal +-inf with the sign of the zero, which keeps
      * the slab test well defined (see ray_box_entry). It is set without dividing by
      * zero, so the build stays clean under -fsanitize=float-divide-by-zero. */
-    r.rd = v3(safe_recip(d.x), safe_recip(d.y), safe_recip(d.z));
+    r.rs = v3(slab_scale(d.x), slab_scale(d.y), slab_scale(d.z));
+    r.rd = v3(safe_recip(d.x * r.rs.x), safe_recip(d.y * r.rs.y), safe_recip(d.z * r.rs.z));
+    r.scaled = r.rs.x != 1.0f || r.rs.y != 1.0f || r.rs.z != 1.0f;
     r.sign[0] = signbit(d.x) != 0;
     r.sign[1] = signbit(d.y) != 0;
     r.sign[2] = signbit(d.z) != 0;

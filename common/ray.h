@@ -21,7 +21,13 @@ typedef enum { TRI_MOLLER = 0, TRI_WATERTIGHT = 1 } tri_test;
 
 typedef struct {
     vec3 o, d;
-    vec3 rd;            /* 1/d per axis; 1/(+-0) = +-inf */
+    /* The slab test's reciprocals: rd = 1/(d * rs) per axis, with 1/(+-0) = +-inf.
+     * rs is 1, or 2^64 on an axis where 1/d could overflow (0 < |d| < 2^-127, a
+     * subnormal direction): the slab test then forms ((b - o) * rs) * rd, which is
+     * (b - o) / d without the overflow that made every box look missed. scaled is
+     * 1 when any rs is not 1. */
+    vec3 rd, rs;
+    int scaled;
     int sign[3];        /* signbit(d) per axis: the slab test's near plane is max when set */
     /* Shear constants of the watertight test (see ray_prepare). */
     int kx, ky, kz;
@@ -71,14 +77,15 @@ static inline float ray_box_entry(const ray *r, const float bmin[3], const float
 {
     float t0 = RAY_TMIN, t1 = tmax * SLAB_TMAX_PAD;
     float tn, tf;
-    tn = ((r->sign[0] ? bmax[0] : bmin[0]) - r->o.x) * r->rd.x;
-    tf = ((r->sign[0] ? bmin[0] : bmax[0]) - r->o.x) * r->rd.x * SLAB_FAR_PAD;
+    /* (x * 1 is x, bit for bit, so rs costs nothing in what unscaled rays get.) */
+    tn = ((r->sign[0] ? bmax[0] : bmin[0]) - r->o.x) * r->rs.x * r->rd.x;
+    tf = ((r->sign[0] ? bmin[0] : bmax[0]) - r->o.x) * r->rs.x * r->rd.x * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = ((r->sign[1] ? bmax[1] : bmin[1]) - r->o.y) * r->rd.y;
-    tf = ((r->sign[1] ? bmin[1] : bmax[1]) - r->o.y) * r->rd.y * SLAB_FAR_PAD;
+    tn = ((r->sign[1] ? bmax[1] : bmin[1]) - r->o.y) * r->rs.y * r->rd.y;
+    tf = ((r->sign[1] ? bmin[1] : bmax[1]) - r->o.y) * r->rs.y * r->rd.y * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = ((r->sign[2] ? bmax[2] : bmin[2]) - r->o.z) * r->rd.z;
-    tf = ((r->sign[2] ? bmin[2] : bmax[2]) - r->o.z) * r->rd.z * SLAB_FAR_PAD;
+    tn = ((r->sign[2] ? bmax[2] : bmin[2]) - r->o.z) * r->rs.z * r->rd.z;
+    tf = ((r->sign[2] ? bmin[2] : bmax[2]) - r->o.z) * r->rs.z * r->rd.z * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
     return t0 <= t1 ? t0 : INFINITY;
 }

@@ -2,6 +2,7 @@
  * against camera_ray, the box overlay, the rasterised reference against the ray
  * tracer, and the window (under Xvfb when DISPLAY is set, and its refusal without).
  * Trees are built by hand from bvh.h's building blocks: no lesson is involved. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -379,6 +380,49 @@ static char *read_text(const char *path)
     return buf;
 }
 
+/* camera_frame on scenes from 1e-36 to near FLT_MAX: the eye is a finite float and
+ * the scene is in view (the picture of either end used to be empty: the size
+ * underflowed or overflowed in float), and primary rays hit a mesh there like brute
+ * force does. */
+START_TEST(test_camera_frames_tiny_and_huge)
+{
+    const float scales[] = { 1.0f, 1e-36f, 1e30f, 1.5e38f };
+    int unit_hits = 0;
+    for (int i = 0; i < 4; i++) {
+        float s = scales[i];
+        aabb box = { v3(-s, -0.5f * s, -s), v3(s, 0.5f * s, s) };
+        camera c = camera_frame(box);
+        ck_assert_msg(isfinite(c.eye.x) && isfinite(c.eye.y) && isfinite(c.eye.z), "scale %g", s);
+        ck_assert_msg(c.fov_deg > 0.0f && c.fov_deg <= 150.0f, "scale %g: fov %g", s, c.fov_deg);
+        ck_assert_msg(c.fov_deg == 45.0f || s > 1e37f, "scale %g: fov %g", s, c.fov_deg);
+        camera_basis cb = camera_basis_make(&c, 64, 48);
+        ray r = camera_ray(&cb, 32, 24);
+        const float lo[3] = { box.min.x, box.min.y, box.min.z }, hi[3] = { box.max.x, box.max.y, box.max.z };
+        ck_assert_msg(ray_box_entry(&r, lo, hi, INFINITY) < INFINITY, "scale %g: the centre ray misses", s);
+        /* A mesh at that scale: some primary rays hit, all as brute force says. */
+        mesh m;
+        ck_assert_int_eq(gen_random(&m, 200, 4), 0);
+        for (uint32_t k = 0; k < m.count; k++) {
+            m.tris[k].v0 = v3_scale(m.tris[k].v0, s);
+            m.tris[k].v1 = v3_scale(m.tris[k].v1, s);
+            m.tris[k].v2 = v3_scale(m.tris[k].v2, s);
+        }
+        mesh_update_centroids(&m);
+        c = camera_frame(mesh_bounds(&m));
+        frame f;
+        ck_assert_int_eq(frame_alloc(&f, 32, 24), 0);
+        render_frame_brute(&m, &c, TRI_WATERTIGHT, &f);
+        int hits = 0;
+        for (int p = 0; p < 32 * 24; p++) hits += f.hits[p].prim != NO_HIT;
+        if (i == 0) unit_hits = hits;
+        /* The same view as at scale 1 (33 of 768 pixels hit), or a closer one. */
+        ck_assert_msg(hits > 0 && hits >= unit_hits, "scale %g: %d pixels hit, %d at scale 1", s, hits, unit_hits);
+        frame_free(&f);
+        mesh_free(&m);
+    }
+}
+END_TEST
+
 START_TEST(test_plot_files_and_flat_ranges)
 {
     char base[1100];
@@ -429,6 +473,7 @@ TCase *tcase_display(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_picture_read_back_exactly);
     tcase_add_test(tc, test_plot_files_and_flat_ranges);
+    tcase_add_test(tc, test_camera_frames_tiny_and_huge);
     tcase_add_test(tc, test_projection_matches_camera_ray);
     tcase_add_test(tc, test_views);
     tcase_add_test(tc, test_box_overlay_counts_and_lines_up);

@@ -5,7 +5,9 @@
 #include <string.h>
 #include "test_common.h"
 #include "common/brute.h"
+#include "common/bvh.h"
 #include "common/rng.h"
+#include "common/scene.h"
 
 #ifndef SLAB_TMAX_PAD
 #define SLAB_TMAX_PAD 1.0f   /* a ray.h without the tmax margin: then entry <= t exactly */
@@ -492,6 +494,64 @@ START_TEST(test_slab_signed_zero)
 }
 END_TEST
 
+/* A direction with subnormal components, whose reciprocals overflow float: every box
+ * used to come out missed (t = (b - o) * inf), and a BVH over tiny triangles missed
+ * what brute force hit. With the slab scale (ray.h) the entry is (b - o) / d. */
+START_TEST(test_slab_subnormal_direction)
+{
+    const float s = 0x1p-140f;                       /* subnormal */
+    const float lo[3] = { 2 * s, -s, -s }, hi[3] = { 4 * s, s, s };
+    ray r = ray_make(v3(0, 0, 0), v3(s, 0x1p-149f, -0x1p-149f));
+    ck_assert(r.scaled && r.rs.x == 0x1p64f && isfinite(r.rd.x) && isfinite(r.rd.y));
+    ck_assert_float_eq(ray_box_entry(&r, lo, hi, INFINITY), 2.0f);
+    ck_assert(ray_box_entry(&r, lo, hi, 1.5f) == INFINITY);          /* beyond tmax */
+    bvh_node pair[2];
+    memset(pair, 0, sizeof pair);
+    memcpy(pair[0].bmin, lo, sizeof lo); memcpy(pair[0].bmax, hi, sizeof hi);
+    const float lo2[3] = { -4 * s, -s, -s }, hi2[3] = { -2 * s, s, s };   /* behind */
+    memcpy(pair[1].bmin, lo2, sizeof lo2); memcpy(pair[1].bmax, hi2, sizeof hi2);
+    float d[2];
+    bvh_pair_entry(&r, pair, INFINITY, d);
+    ck_assert(d[0] == 2.0f && d[1] == INFINITY);
+    /* A normal direction is not scaled, and its reciprocals are as before. */
+    ray q = ray_make(v3(0, 0, 0), v3(0x1p-126f, 1, 0));
+    ck_assert(!q.scaled && q.rd.x == 0x1p126f && q.rd.z == INFINITY);
+    /* A BVH over triangles at 2^-140, traced with directions of that size. */
+    mesh m;
+    ck_assert_int_eq(gen_random(&m, 300, 9), 0);
+    for (uint32_t i = 0; i < m.count; i++) {
+        m.tris[i].v0 = v3_scale(m.tris[i].v0, 0x1p-140f);
+        m.tris[i].v1 = v3_scale(m.tris[i].v1, 0x1p-140f);
+        m.tris[i].v2 = v3_scale(m.tris[i].v2, 0x1p-140f);
+    }
+    mesh_update_centroids(&m);
+    bvh b;
+    char err[256];
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);       /* halves in index order */
+    for (uint32_t i = 0; i < b.nodes_used; i++)
+        if (b.nodes[i].tri_count > 4) bvh_split_node(&b, &m, i, b.nodes[i].tri_count / 2);
+    bvh_finish(&b, &m);
+    ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
+    rng g = rng_seed(5);
+    int hits = 0, differ = 0;
+    for (int i = 0; i < 400; i++) {
+        uint32_t k = (uint32_t)(rng_range(&g, 0.0f, 0.999f) * (float)m.count);
+        vec3 aim = v3_scale(v3_add(v3_add(m.tris[k].v0, m.tris[k].v1), m.tris[k].v2), 1.0f / 3.0f);
+        vec3 o = v3_scale(v3(rng_range(&g, -2, 2), rng_range(&g, -2, 2), 2.5f), 0x1p-140f);
+        ray q2 = ray_make(o, v3_sub(aim, o));
+        hit hb = hit_none(INFINITY), hf = hit_none(INFINITY);
+        bvh_intersect(&b, &m, &q2, TRI_WATERTIGHT, &hb, NULL);
+        brute_intersect(&m, &q2, TRI_WATERTIGHT, &hf);
+        hits += hf.prim != NO_HIT;
+        differ += hb.prim != hf.prim || hb.t != hf.t;
+    }
+    ck_assert_int_gt(hits, 200);
+    ck_assert_int_eq(differ, 0);
+    bvh_free(&b);
+    mesh_free(&m);
+}
+END_TEST
+
 /* Origin exactly on a slab plane with a zero direction on that axis: (b - o) * inf
  * is NaN. Observed and required: the comparisons drop it, so the plane counts as
  * inside the slab (a hit, entry from the other axes), for bmin and bmax, +0 and -0. */
@@ -668,6 +728,7 @@ TCase *tcase_intersect(void)
     tcase_add_test(tc, test_slab_tmax);
     tcase_add_test(tc, test_slab_signed_zero);
     tcase_add_test(tc, test_slab_origin_on_plane);
+    tcase_add_test(tc, test_slab_subnormal_direction);
     tcase_add_test(tc, test_slab_flat_box);
     tcase_add_test(tc, test_slab_exact_touch);
     tcase_add_test(tc, test_slab_zero_sign_irrelevant);
