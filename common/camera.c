@@ -42,11 +42,17 @@ camera camera_frame(aabb bounds)
     const double dlen = sqrt(0.35 * 0.35 + 0.3 * 0.3 + 1.0);
     const double dir[3] = { 0.35 / dlen, 0.3 / dlen, 1.0 / dlen };
     /* The eye must be a float, with room for the differences the rays make: within
-     * FLT_MAX / 4 per axis. A scene too large for that is seen from closer, with the
-     * field of view widened to keep its bounding sphere in sight (up to 150 degrees). */
-    double room = INFINITY;
+     * FLT_MAX / 4 per axis. On an axis where stepping back would leave that range,
+     * the eye steps the other way (towards 0) if that gives more room. A scene too
+     * large for either is seen from closer, with the field of view widened to keep
+     * its bounding sphere in sight, up to 150 degrees; beyond that the eye is inside
+     * the sphere and sees only part of the scene. */
+    const double limit = 0.25 * FLT_MAX;
+    double step[3], room = INFINITY;
     for (int k = 0; k < 3; k++) {
-        double r = (0.25 * FLT_MAX - fabs(centre[k])) / dir[k];
+        double ahead = (limit - centre[k]) / dir[k], back = (limit + centre[k]) / dir[k];
+        step[k] = ahead >= dist || ahead >= back ? dir[k] : -dir[k];
+        double r = step[k] > 0.0 ? ahead : back;
         if (r < room) room = r > 0.0 ? r : 0.0;
     }
     if (dist > room) {
@@ -55,7 +61,7 @@ camera camera_frame(aabb bounds)
         c.fov_deg = (float)(fov < 150.0 ? fov : 150.0);
     }
     c.target = v3((float)centre[0], (float)centre[1], (float)centre[2]);
-    c.eye = v3((float)(centre[0] + dir[0] * dist), (float)(centre[1] + dir[1] * dist), (float)(centre[2] + dir[2] * dist));
+    c.eye = v3((float)(centre[0] + step[0] * dist), (float)(centre[1] + step[1] * dist), (float)(centre[2] + step[2] * dist));
     return c;
 }
 

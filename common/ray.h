@@ -39,7 +39,7 @@ typedef struct {
     uint32_t prim;      /* triangle index, NO_HIT when nothing was hit */
 } hit;
 
-/* Fill rd, sign and the shear constants from o and d. d need not be normalised,
+/* Fill rd, rs, scaled, sign and the shear constants from o and d. d need not be normalised,
  * but must not be the zero vector. */
 ray ray_make(vec3 o, vec3 d);
 static inline hit hit_none(float tmax) { hit h = { tmax, 0.0f, 0.0f, NO_HIT }; return h; }

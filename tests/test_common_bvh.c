@@ -116,16 +116,18 @@ static float pick(rng *g, const float *choices, int n) { return choices[rng_u32(
 START_TEST(test_pair_entry_equals_slab)
 {
     rng g = rng_seed(23);
-    const float coords[] = { -1.0f, 0.0f, -0.0f, 0.5f, 1.0f, 2.0f, 1e-30f, 1e30f, -1e7f };
-    const float dirs[] = { 0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -3.5f, 1e20f };
+    /* Subnormal directions take the slab scale (ray.h); with 1e30 coordinates their
+     * scaled differences overflow to inf. */
+    const float coords[] = { -1.0f, 0.0f, -0.0f, 0.5f, 1.0f, 2.0f, 1e-30f, 1e30f, -1e7f, 0x1p-140f };
+    const float dirs[] = { 0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -3.5f, 1e20f, 0x1p-140f, -0x1p-149f, 0x1p-128f };
     const float tmaxes[] = { INFINITY, 1.0f, 0.5f, 0.0f, 1e-20f };
     bvh_node pair[2];
     for (int k = 0; k < 200000; k++) {
         int stiff = k % 2;
         for (int c = 0; c < 2; c++)
             for (int a = 0; a < 3; a++) {
-                float x = stiff ? pick(&g, coords, 9) : rng_range(&g, -2, 2);
-                float y = stiff ? pick(&g, coords, 9) : rng_range(&g, -2, 2);
+                float x = stiff ? pick(&g, coords, 10) : rng_range(&g, -2, 2);
+                float y = stiff ? pick(&g, coords, 10) : rng_range(&g, -2, 2);
                 if (rng_u32(&g) % 4 == 0) y = x;                    /* flat */
                 pair[c].bmin[a] = x < y ? x : y;
                 pair[c].bmax[a] = x < y ? y : x;
@@ -133,11 +135,11 @@ START_TEST(test_pair_entry_equals_slab)
         pair[0].left_first = rng_u32(&g); pair[0].tri_count = rng_u32(&g);
         pair[1].left_first = 0x7fc00001u; pair[1].tri_count = 1;       /* NaN bits, a subnormal */
         float oz = stiff ? pair[1].bmax[2] : rng_range(&g, -3, 3);
-        float oy = stiff ? pick(&g, coords, 9) : rng_range(&g, -3, 3);
+        float oy = stiff ? pick(&g, coords, 10) : rng_range(&g, -3, 3);
         float ox = stiff ? pair[0].bmin[0] : rng_range(&g, -3, 3);
-        float dz = stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1);
-        float dy = stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1);
-        float dx = stiff ? pick(&g, dirs, 7) : rng_range(&g, -1, 1);
+        float dz = stiff ? pick(&g, dirs, 10) : rng_range(&g, -1, 1);
+        float dy = stiff ? pick(&g, dirs, 10) : rng_range(&g, -1, 1);
+        float dx = stiff ? pick(&g, dirs, 10) : rng_range(&g, -1, 1);
         vec3 o = v3(ox, oy, oz), d = v3(dx, dy, dz);
         if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) d.y = 1.0f;
         ray r = ray_make(o, d);
