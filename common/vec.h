@@ -18,17 +18,25 @@ static inline vec3 v3_cross(vec3 a, vec3 b)
 {
     return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
-/* Length and direction in double: a float dot product overflows from about 1e19 and
- * underflows below about 1e-19, and a camera built on it framed nothing for scenes
- * at 1e38 or 1e-36 (the pictures came out empty). A length past FLT_MAX is inf. */
+/* Length and direction. A float dot product overflows from about 1e19 and loses
+ * digits below about 1e-19, and a camera built on it framed nothing for scenes at
+ * 1e38 or 1e-36 (the pictures came out empty): outside the normal float range the
+ * length is taken in double. A length past FLT_MAX is inf. */
 static inline double v3_length_d(vec3 a)
 {
     double x = a.x, y = a.y, z = a.z;
     return sqrt(x * x + y * y + z * z);
 }
-static inline float v3_length(vec3 a) { return (float)v3_length_d(a); }
+static inline int v3_dot_in_range(float dd) { return dd >= FLT_MIN && dd <= FLT_MAX; }
+static inline float v3_length(vec3 a)
+{
+    float dd = v3_dot(a, a);
+    return v3_dot_in_range(dd) ? sqrtf(dd) : (float)v3_length_d(a);
+}
 static inline vec3 v3_normalize(vec3 a)
 {
+    float dd = v3_dot(a, a);
+    if (v3_dot_in_range(dd)) return v3_scale(a, 1.0f / sqrtf(dd));
     double len = v3_length_d(a);
     return len > 0.0 ? v3((float)(a.x / len), (float)(a.y / len), (float)(a.z / len)) : a;
 }
