@@ -2,11 +2,12 @@
  *
  * Shows:   Wald's binned SAH build (binning.c) with K = 2, 4, 8, ..., 256 bins per
  *          axis, and K = 32 with fewer bins at small nodes ("K32a", node_bins in
- *          binning.h), against lesson 02's full sweep. All of them end the recursion with
- *          lesson 03's SAH rule (the sweep as "sweep-sah"), so the only difference
- *          is which planes are tried: like is compared with like. After each scene
- *          it prints the SAH excess of every K over the sweep, in %, and the build
- *          speed-up; at the end, the K the lesson picks and why (BINS_DEFAULT).
+ *          binning.h), against lesson 02's full sweep. All of them end the
+ *          recursion with lesson 03's SAH rule (the sweep as "sweep-sah"), so the
+ *          only difference is which planes are tried: like is compared with like.
+ *          After each scene it prints the SAH excess of every K over the sweep,
+ *          in %, and the build speed-up; at the end, the K the lesson picks and
+ *          why (BINS_DEFAULT).
  * Slides:  28-29 (why: the sweep is O(N log N) with a large constant), 30 (binning),
  *          31 (the six steps, "efficiently and accurately"), 32 (its speed).
  * Run:     make && build/04_binning [SCENE...] [--bins K [--adaptive]] [--threads T] [--verify]
