@@ -22,7 +22,8 @@
  * full sweep is about 3.6% with 8 bins, 2.0% with 16, 1.1% with 32 and 0.6% with 64,
  * while the build takes about 1.06x, 1.08x, 1.20x and 1.26x the time of the fastest
  * K: binning and partitioning cost per triangle, the sweep per bin. With 32 bins the
- * four real meshes are within 1.0% of Embree's tree (make bench). */
+ * four real meshes were within 1.0% of Embree's tree (make bench, 1.005-1.010), and
+ * with the adaptive count the bench now times (node_bins) within 1.5% (1.008-1.015). */
 #define BINS_DEFAULT 32
 #define THREADS_MAX 16
 /* Meshes smaller than this build on one thread whatever is asked: starting threads
