@@ -106,17 +106,57 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
     return take_hit(h, tf, u, v, prim);
 }
 
+/* det, the barycentrics' numerators and ts grow with the square and the cube of the
+ * triangle's size: in float they underflow for triangles below about 1e-15 across and
+ * overflow above 1e12 (measured: misses from 1e-17 down and from 1e15 up). Where
+ * det is outside [MT_DET_MIN, FLT_MAX] the test runs in double (moller_double);
+ * from MT_DET_MIN up, the numerators' rounding near 0 (at worst 2^-149) is 2^-49 of
+ * det or less, as good as float gets. ts only says "behind the origin": 0 or NaN
+ * (under- or overflow) leaves that to finish_hit's t, formed in double. */
+#define MT_DET_MIN 0x1p-100f
+
+static void sub_d(double out[3], vec3 a, vec3 b)
+{
+    out[0] = (double)a.x - b.x; out[1] = (double)a.y - b.y; out[2] = (double)a.z - b.z;
+}
+static void cross_d(double out[3], const double a[3], const double b[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+static double dot_d(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+/* Moller-Trumbore in double: the rare path for extreme scales. */
+static int moller_double(const ray *r, const tri *tr, uint32_t prim, hit *h)
+{
+    double e1[3], e2[3], s[3], p[3], q[3], d[3] = { r->d.x, r->d.y, r->d.z };
+    sub_d(e1, tr->v1, tr->v0);
+    sub_d(e2, tr->v2, tr->v0);
+    cross_d(p, d, e2);
+    double det = dot_d(e1, p);
+    if (det == 0.0) return 0;
+    sub_d(s, r->o, tr->v0);
+    double u = dot_d(s, p) / det;
+    if (!(u >= 0.0 && u <= 1.0)) return 0;
+    cross_d(q, s, e1);
+    double v = dot_d(d, q) / det;
+    if (!(v >= 0.0 && u + v <= 1.0)) return 0;
+    if (dot_d(e2, q) / det < 0.0) return 0;
+    return finish_hit(r, tr, prim, h, (float)u, (float)v);
+}
+
 int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
 {
     vec3 e1 = v3_sub(tr->v1, tr->v0), e2 = v3_sub(tr->v2, tr->v0);
     vec3 p = v3_cross(r->d, e2);
     float det = v3_dot(e1, p);
-    /* No epsilon: an absolute one rejects every small triangle. Only det == 0, a ray
-     * parallel to the plane (or a triangle without area), is refused here. */
-    if (det == 0.0f) return 0;
+    /* No epsilon: an absolute one rejects every small triangle. det == 0, a ray
+     * parallel to the plane (or a triangle without area), is refused in double. */
+    float sign = det < 0.0f ? -1.0f : 1.0f, adet = fabsf(det);
+    if (!(adet >= MT_DET_MIN && adet <= FLT_MAX)) return moller_double(r, tr, prim, h);
     /* Compare the barycentrics scaled by |det| and divide only for a hit: a division
      * per test would cost more than the rest. */
-    float sign = det < 0.0f ? -1.0f : 1.0f, adet = fabsf(det);
     vec3 s = v3_sub(r->o, tr->v0);
     float us = sign * v3_dot(s, p);
     if (!(us >= 0.0f && us <= adet)) return 0;
@@ -124,7 +164,7 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
     float vs = sign * v3_dot(r->d, q);
     if (!(vs >= 0.0f && us + vs <= adet)) return 0;
     float ts = sign * v3_dot(e2, q);
-    if (!(ts > 0.0f)) return 0;               /* behind the origin (or NaN) */
+    if (ts < 0.0f) return 0;                  /* behind the origin */
     float inv = 1.0f / adet;
     return finish_hit(r, tr, prim, h, us * inv, vs * inv);
 }
@@ -146,6 +186,9 @@ static int watertight_double(const ray *r, const tri *tr, uint32_t prim, hit *h,
     return finish_hit(r, tr, prim, h, (float)(v / det), (float)(w / det));
 }
 
+#define WT_DET_MIN 0x1p-100f
+#define SHEAR_TINY 0x1p-100f
+
 int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
 {
     const int kx = r->kx, ky = r->ky, kz = r->kz;
@@ -164,30 +207,38 @@ int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
     float w = bx * ay - by * ax;
     float det = u + v + w;
     /* An exact 0 may be a rounding accident on an edge, and an overflow (coordinates
-     * near 1e38) gives inf or NaN: decide those in double. The rare path. */
-    if (u == 0.0f || v == 0.0f || w == 0.0f || !(fabsf(det) <= FLT_MAX)) {
-        /* The float shear when it is finite, so that both triangles of an edge see
-         * the same coordinates (Woop et al.'s fallback); past float range, the shear
-         * itself redone in double from the vertices. */
+     * near 1e38) gives inf or NaN: decide those in double. So is a det below
+     * WT_DET_MIN (triangles below about 1e-15 across): the edge functions are then in
+     * or near the subnormals, where float keeps few digits. The rare path. */
+    if (u == 0.0f || v == 0.0f || w == 0.0f || !(fabsf(det) <= FLT_MAX && fabsf(det) >= WT_DET_MIN)) {
+        /* The float shear, so that both triangles of an edge see the same coordinates
+         * (Woop et al.'s fallback), except at a vertex where it cannot be trusted:
+         * past float range, or within SHEAR_TINY of the origin on every axis, where
+         * the shear's products fall into the subnormals and lose their digits
+         * (triangles 2^-147 across were hit 1e6 float units off their edges). There
+         * it is redone in double from the vertex. The choice is the vertex's own, so
+         * two triangles that share it still agree. */
         double xy[6] = { ax, ay, bx, by, cx, cy }, z[3] = { az, bz, cz };
-        int finite = 1;
-        for (int i = 0; i < 6; i++) finite &= isfinite(xy[i]) != 0;
-        for (int i = 0; i < 3; i++) finite &= isfinite(z[i]) != 0;
-        if (!finite) {
-            const vec3 *vert[3] = { &tr->v0, &tr->v1, &tr->v2 };
-            for (int i = 0; i < 3; i++) {
-                double q[3] = { (double)vert[i]->x - r->o.x, (double)vert[i]->y - r->o.y, (double)vert[i]->z - r->o.z };
-                z[i] = q[kz];
-                xy[2 * i] = q[kx] - (double)r->sx * q[kz];
-                xy[2 * i + 1] = q[ky] - (double)r->sy * q[kz];
-            }
+        const float *rel[3] = { a, b, c };
+        const vec3 *vert[3] = { &tr->v0, &tr->v1, &tr->v2 };
+        for (int i = 0; i < 3; i++) {
+            const float *q = rel[i];
+            int finite = isfinite(xy[2 * i]) && isfinite(xy[2 * i + 1]) && isfinite(z[i]);
+            int tiny = fabsf(q[0]) < SHEAR_TINY && fabsf(q[1]) < SHEAR_TINY && fabsf(q[2]) < SHEAR_TINY;
+            if (finite && !tiny) continue;
+            double qd[3] = { (double)vert[i]->x - r->o.x, (double)vert[i]->y - r->o.y, (double)vert[i]->z - r->o.z };
+            z[i] = qd[kz];
+            xy[2 * i] = qd[kx] - (double)r->sx * qd[kz];
+            xy[2 * i + 1] = qd[ky] - (double)r->sy * qd[kz];
         }
         return watertight_double(r, tr, prim, h, xy, z);
     }
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return 0;
-    /* Scaled distance: reject hits behind the origin before finishing. */
+    /* Scaled distance: reject hits behind the origin before finishing. Its products
+     * grow with the cube of the triangle's size: 0 or NaN (under- or overflow, or a
+     * triangle through the origin) is left to finish_hit's t in double. */
     float t_scaled = r->sz * (u * az + v * bz + w * cz);
-    if (!(det < 0.0f ? t_scaled < 0.0f : t_scaled > 0.0f)) return 0;
+    if (det < 0.0f ? t_scaled > 0.0f : t_scaled < 0.0f) return 0;
     float inv = 1.0f / det;
     /* u weights v0, v weights v1, w weights v2; report v1's and v2's weights as
      * Moller-Trumbore does. */

@@ -254,15 +254,18 @@ START_TEST(test_tri_scale)
     mesh m = { &t1, NULL, 1 };   /* brute_intersect_double reads only tris */
     const double od[3] = { o1.x, o1.y, o1.z }, dd[3] = { d.x, d.y, d.z };
     double tref = brute_intersect_double(&m, od, dd, INFINITY).t;
-    const float scales[] = { 1e-6f, 1e-3f, 1.0f, 1e3f, 1e6f };
+    const float scales[] = { 1e-36f, 1e-30f, 1e-25f, 1e-20f, 1e-17f, 1e-15f, 1e-12f, 1e-9f, 1e-6f, 1e-3f, 1.0f,
+                             1e3f, 1e6f, 1e9f, 1e12f, 1e15f, 1e20f, 1e25f, 1e30f, 1e36f };
+    char bad[512] = "";
     for (size_t i = 0; i < COUNT(scales); i++) {
         float s = scales[i];
         tri t = mk_tri(v3_scale(t1.v0, s), v3_scale(t1.v1, s), v3_scale(t1.v2, s));
         hit h;
-        ck_assert_msg(shoot(test, v3_scale(o1, s), d, &t, &h), "%s missed at scale %g", tri_test_name(test), s);
-        ck_assert_msg(fabs(h.t / ((double)s * tref) - 1.0) < 1e-5, "%s scale %g: t %g, expected %g",
-                      tri_test_name(test), s, h.t, s * tref);
+        int got = shoot(test, v3_scale(o1, s), d, &t, &h);
+        if (!got || !(fabs(h.t / ((double)s * tref) - 1.0) < 1e-5))
+            snprintf(bad + strlen(bad), sizeof bad - strlen(bad), " %g (%s)", s, got ? "wrong t" : "missed");
     }
+    ck_assert_msg(bad[0] == '\0', "%s fails at scales%s", tri_test_name(test), bad);
 }
 END_TEST
 
