@@ -830,7 +830,7 @@ const stiff_case stiff_cases[] = {
     { "zero_area", "builds; zero-area triangles never hit", 2, 0, make_zero_area, NULL },
     { "nonfinite", "every builder refuses with a message", 81, 0, make_nonfinite, NULL },
     { "far", "hits = float brute force; float error vs double reported", 2, 0, make_far, NULL },
-    { "huge_tiny", "finite boxes and SAH, hits = brute force", 2, 0, make_huge_tiny, NULL },
+    { "huge_tiny", "finite boxes and SAH, hits = brute force and the double reference", 2, 0, make_huge_tiny, NULL },
     { "scale_2k", "same tree, same hits, t scales by 2^k exactly", 1, 0, make_scaling, check_scaling },
     { "axis_rays", "+0/-0 twins agree, origin on planes, no ray visits 1/8 of the nodes", 1, 0, make_axis_rays, NULL },
     { "closed_edges", "watertight: 0 misses at shared edges and vertices", 3, 0, make_closed, NULL },

@@ -710,6 +710,94 @@ START_TEST(test_slab_contains_hit)
 }
 END_TEST
 
+/* --- brute_judge: who is right ---------------------------------------------------- */
+
+/* The judge's scenes, one per configuration: a scale (a power of two, so that the
+ * geometry is exact in float) and an offset of the whole scene, origin included. */
+static const struct { float scale; vec3 offset; } JUDGE_CONFIGS[] = {
+    { 1.0f, { 0, 0, 0 } }, { 0x1p-70f, { 0, 0, 0 } }, { 0x1p70f, { 0, 0, 0 } }, { 1.0f, { 1000, -2000, 3000 } },
+};
+
+/* Triangle 0 faces the origin at z = 5, triangle 1 is the same shape behind it at
+ * z = 8, triangle 2 has no area (collinear), triangle 3 lies in triangle 0's plane
+ * far to the side. */
+static mesh judge_mesh(float s, vec3 c)
+{
+    static const float P[4][9] = {
+        { -1, -1, 5, 1, -1, 5, 0, 1, 5 }, { -1, -1, 8, 1, -1, 8, 0, 1, 8 },
+        { 0, 0, 3, 1, 1, 3, 2, 2, 3 }, { 10, 10, 5, 12, 10, 5, 11, 12, 5 },
+    };
+    mesh m;
+    ck_assert_int_eq(mesh_alloc(&m, 4), 0);
+    for (int i = 0; i < 4; i++) {
+        const float *p = P[i];
+        m.tris[i] = mk_tri(v3_add(c, v3(s * p[0], s * p[1], s * p[2])), v3_add(c, v3(s * p[3], s * p[4], s * p[5])),
+                           v3_add(c, v3(s * p[6], s * p[7], s * p[8])));
+    }
+    mesh_update_centroids(&m);
+    return m;
+}
+
+static int judge_ray(const mesh *m, vec3 o, vec3 d, hit h)
+{
+    double od[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    return brute_judge(m, od, dd, &h, brute_intersect_double(m, od, dd, INFINITY));
+}
+
+static hit mk_hit(float t, uint32_t prim) { hit h = { t, 0.25f, 0.25f, prim }; return h; }
+
+START_TEST(test_judge_verdicts)
+{
+    const float s = JUDGE_CONFIGS[_i].scale;
+    const vec3 c = JUDGE_CONFIGS[_i].offset;
+    mesh m = judge_mesh(s, c);
+    const vec3 o = c, up = v3(0, 0, 1);
+    const float t0 = 5.0f * s;
+    /* Our own answer along the axis: right, and so is the same hit one ulp on. */
+    ray r = ray_make(o, up);
+    hit own = hit_none(INFINITY);
+    brute_intersect(&m, &r, TRI_WATERTIGHT, &own);
+    ck_assert_uint_eq(own.prim, 0);
+    ck_assert_int_eq(judge_ray(&m, o, up, own), JUDGE_RIGHT);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(nextafterf(own.t, INFINITY), 0)), JUDGE_RIGHT);
+    /* Wrong: the hit missed, t off by 0.1%, t not a positive finite number, the
+     * hit behind the first one, a triangle without area, a point far off the
+     * triangle in its own plane, a prim that does not exist. */
+    ck_assert_int_eq(judge_ray(&m, o, up, hit_none(INFINITY)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(t0 * 1.001f, 0)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(NAN, 0)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(-t0, 0)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(INFINITY, 0)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(8.0f * s, 1)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(3.0f * s, 2)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(t0, 3)), JUDGE_WRONG);
+    ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(t0, 4)), JUDGE_WRONG);
+    /* A ray that misses everything, answered with a miss: right. */
+    ck_assert_int_eq(judge_ray(&m, o, v3(0, 0, -1), hit_none(INFINITY)), JUDGE_RIGHT);
+    /* A ray in triangle 0's plane: either answer is grazing. */
+    vec3 in_plane = v3_add(c, v3(-5.0f * s, 0, t0));
+    ck_assert_int_eq(judge_ray(&m, in_plane, v3(1, 0, 0), mk_hit(4.0f * s, 0)), JUDGE_GRAZING);
+    /* Rays passing k float units inside (k > 0) or outside triangle 0's edge
+     * y = -1: a unit is 2^-24 times the largest coordinate magnitude, and the edge
+     * runs at 5/sqrt(26) to the plane seen across the ray. */
+    double big = fmax(fabs((double)c.z) + 5.0 * s, fmax(fabs((double)c.y), fabs((double)c.x)) + 1.0 * s);
+    double unit = 0x1p-24 * big / s;     /* in the triangle's own units */
+    const double ks[] = { 1.0, -1.0, 20.0, -20.0 };
+    for (size_t i = 0; i < COUNT(ks); i++) {
+        double e = ks[i] * unit * sqrt(26.0) / 5.0;
+        vec3 d = v3(0, (float)(-1.0 + e) / 5.0f, 1.0f);
+        hit_d ref = brute_intersect_double(&m, (double[3]){ o.x, o.y, o.z }, (double[3]){ d.x, d.y, d.z }, INFINITY);
+        ck_assert_uint_eq(ref.prim, ks[i] > 0 ? 0 : NO_HIT);
+        int miss = judge_ray(&m, o, d, hit_none(INFINITY)), hit0 = judge_ray(&m, o, d, mk_hit(t0, 0));
+        if (ks[i] == 1.0) { ck_assert_int_eq(miss, JUDGE_GRAZING); ck_assert_int_eq(hit0, JUDGE_RIGHT); }
+        if (ks[i] == -1.0) { ck_assert_int_eq(miss, JUDGE_RIGHT); ck_assert_int_eq(hit0, JUDGE_GRAZING); }
+        if (ks[i] == 20.0) { ck_assert_int_eq(miss, JUDGE_WRONG); ck_assert_int_eq(hit0, JUDGE_RIGHT); }
+        if (ks[i] == -20.0) { ck_assert_int_eq(miss, JUDGE_RIGHT); ck_assert_int_eq(hit0, JUDGE_WRONG); }
+    }
+    mesh_free(&m);
+}
+END_TEST
+
 TCase *tcase_intersect(void)
 {
     TCase *tc = tcase_create("intersect");
@@ -737,5 +825,6 @@ TCase *tcase_intersect(void)
     tcase_add_test(tc, test_slab_zero_sign_irrelevant);
     tcase_add_test(tc, test_slab_grazing_edge);
     tcase_add_test(tc, test_slab_contains_hit);
+    tcase_add_loop_test(tc, test_judge_verdicts, 0, (int)COUNT(JUDGE_CONFIGS));
     return tc;
 }

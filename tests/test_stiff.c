@@ -2,8 +2,9 @@
  *
  * TCase "cases": every variant of every case in stiff_cases[] (stiff_cases.c says
  * what each expects), built by every builder in stiff_builders[], traced closest
- * hit and any hit with both triangle tests, each answer compared with brute force.
- * One line per variant is printed: rays, depths, nodes visited, and
+ * hit and any hit with both triangle tests, each answer compared with brute force;
+ * brute force itself is judged against the double-precision reference (brute_judge:
+ * no answer may be wrong, with either test). One line per variant is printed: rays, depths, nodes visited, and
  * Moller-Trumbore's misses of rays that must hit (the watertight test must have none).
  * TCase "loading": non-finite values are refused at load with FILE:LINE, through
  * mesh_load and through a .scene file; also lesson 04's bin index at its bounds.
@@ -59,6 +60,30 @@ START_TEST(test_case)
     }
     problems p;
     p.used = 0; p.n = 0; p.text[0] = '\0';
+    /* Brute force itself, judged against the double-precision reference: a float test
+     * that goes wrong the same way in brute force and in traversal passes every
+     * comparison below. */
+    uint64_t wrong[2] = { 0, 0 };
+    char first_wrong[2][300] = { "", "" };
+    for (uint32_t i = 0; i < in.nrays && !in.refuse; i++) {
+        const stiff_ray *sr = &in.rays[i];
+        double od[3] = { sr->o.x, sr->o.y, sr->o.z }, dd[3] = { sr->d.x, sr->d.y, sr->d.z };
+        hit_d ref = brute_intersect_double(&in.m, od, dd, INFINITY);
+        for (int t = 0; t < 2; t++) {
+            const hit *e = &brute[t][i];
+            if (brute_judge(&in.m, od, dd, e, ref) != JUDGE_WRONG) continue;
+            if (wrong[t]++ == 0)
+                snprintf(first_wrong[t], sizeof first_wrong[t], "ray %u: prim %u t %a, double reference prim %u t %a",
+                         i, e->prim, e->t, ref.prim, ref.t);
+        }
+    }
+    for (int t = 0; t < 2; t++)
+        if (wrong[t]) {
+            char head[160];
+            snprintf(head, sizeof head, "brute force with %s: %llu answers wrong against the double reference",
+                     tri_test_name((tri_test)t), (unsigned long long)wrong[t]);
+            add_problem(&p, "%s (brute_judge)\n  first: %s\n", head, first_wrong[t]);
+        }
     uint32_t dmin = UINT32_MAX, dmax = 0, built = 0, refused = 0;
     uint64_t mt_leaks = 0, visited = 0, nodes = 0, must_hit = 0, off[2] = { 0, 0 }, uv[2] = { 0, 0 };
     for (uint32_t i = 0; i < in.nrays; i++) must_hit += (in.rays[i].flags & STIFF_MUST_HIT) != 0;

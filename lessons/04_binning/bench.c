@@ -343,121 +343,11 @@ static void run_embree_trace(void *ctx)
 
 /* --- Who is right -------------------------------------------------------------- */
 
-/* The rounding a float test starts from: 2^-24 times the largest coordinate
- * magnitude among the ray's origin and the triangle's vertices (v - o already rounds
- * that much). The judge measures how close to an edge or a plane a ray comes in
- * these units, which a float test's errors scale with, whatever the triangle's
- * size, slope or distance. (A fixed barycentric tolerance does not: on the 100k
- * random triangles, 0.007 across and 4 away from the camera, one unit is 3.5e-5 in
- * barycentric weight.) */
-static double float_unit(const tri *tr, const double o[3])
-{
-    const vec3 *v[3] = { &tr->v0, &tr->v1, &tr->v2 };
-    double scale = fmax(fabs(o[0]), fmax(fabs(o[1]), fabs(o[2])));
-    for (int i = 0; i < 3; i++)
-        scale = fmax(scale, fmax(fabs((double)v[i]->x), fmax(fabs((double)v[i]->y), fabs((double)v[i]->z))));
-    return scale > 0.0 ? 0x1p-24 * scale : DBL_MIN;
-}
-
-/* One ray against one triangle's plane, in double: the distance t, and how far the
- * point at a given distance `t_at` lies from the plane, in float units. Returns 1;
- * 0 when the ray is parallel to the plane; -1 when the triangle has no area (the
- * differences and products of floats are exact in double, so n == 0 means that). */
-static int plane_double(const tri *tr, const double o[3], const double d[3], double t_at, double *t, double *off)
-{
-    double e1[3] = { (double)tr->v1.x - tr->v0.x, (double)tr->v1.y - tr->v0.y, (double)tr->v1.z - tr->v0.z };
-    double e2[3] = { (double)tr->v2.x - tr->v0.x, (double)tr->v2.y - tr->v0.y, (double)tr->v2.z - tr->v0.z };
-    double n[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
-    if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0) return -1;
-    double nd = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-    if (nd == 0.0) return 0;
-    double w[3] = { (double)tr->v0.x - o[0], (double)tr->v0.y - o[1], (double)tr->v0.z - o[2] };
-    *t = (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]) / nd;
-    double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    *off = fabs((t_at - *t) * nd) / nl / float_unit(tr, o);
-    return 1;
-}
-
-/* How far inside its triangle the ray passes, seen along the ray: the triangle is
- * projected onto the plane through the origin perpendicular to d, and the margin is
- * the ray's distance from the nearest edge there (negative: outside), in float
- * units. NaN when the projection has no area (the ray runs in the triangle's plane)
- * or d is not a direction. */
-static double edge_margin(const tri *tr, const double o[3], const double d[3])
-{
-    /* An orthonormal pair (x, y) perpendicular to d. */
-    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    double z[3] = { d[0] / len, d[1] / len, d[2] / len };
-    double a[3] = { fabs(z[0]) < 0.6 ? 1.0 : 0.0, fabs(z[0]) < 0.6 ? 0.0 : 1.0, 0.0 };
-    double x[3] = { a[1] * z[2] - a[2] * z[1], a[2] * z[0] - a[0] * z[2], a[0] * z[1] - a[1] * z[0] };
-    double xl = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-    for (int k = 0; k < 3; k++) x[k] /= xl;
-    double y[3] = { z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0] };
-    const vec3 *v[3] = { &tr->v0, &tr->v1, &tr->v2 };
-    double px[3], py[3];
-    for (int i = 0; i < 3; i++) {
-        double w[3] = { (double)v[i]->x - o[0], (double)v[i]->y - o[1], (double)v[i]->z - o[2] };
-        px[i] = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-        py[i] = w[0] * y[0] + w[1] * y[1] + w[2] * y[2];
-    }
-    double area = (px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]);
-    if (!(area != 0.0)) return NAN;                 /* also a NaN area */
-    double margin = INFINITY;
-    for (int i = 0; i < 3; i++) {
-        int j = (i + 1) % 3;
-        double ex = px[j] - px[i], ey = py[j] - py[i];
-        /* Signed distance of the ray (the projected origin, 0) from edge i -> j,
-         * positive on the triangle's side; a NaN one makes the margin NaN. */
-        double dist = (ey * px[i] - ex * py[i]) / sqrt(ex * ex + ey * ey);
-        if (area < 0.0) dist = -dist;
-        if (!(dist >= margin)) margin = dist;
-    }
-    return margin / float_unit(tr, o);
-}
-
-/* A ray within GRAZE float units of a triangle's edge may be judged either way by a
- * float test, and a float t may put the hit that far off the plane. On the bench's
- * scenes the answers the old tolerances (1e-4 in barycentric weight, 1e-5 relative
- * in t) called wrong came within 1.1 units of an edge (ours, Moller's and
- * Embree's) and 1.9 units of the plane along the ray (Embree's t on hits close to
- * the origin). */
-#define GRAZE 4.0
-enum { RIGHT, GRAZING, WRONG };
-
-/* Judge a float answer against the double-precision closest hit `ref`. WRONG: a
- * hit at a distance that is not a positive number, on a triangle without area, on a
- * point that is not on its triangle (or off its plane), or a clear hit in front of
- * the answer missed (on another triangle); GRAZING: differs from the reference, but
- * only on a ray within GRAZE of an edge, or in a triangle's plane; RIGHT otherwise. */
-static int judge(const mesh *m, const double o[3], const double d[3], const hit *h, hit_d ref)
-{
-    double t, off, tr = INFINITY, wr = INFINITY;
-    if (ref.prim != NO_HIT) { tr = ref.t; wr = edge_margin(&m->tris[ref.prim], o, d); }
-    int ref_clear = wr >= GRAZE;           /* false for NaN: a ray in the plane */
-    if (h->prim == NO_HIT) return ref.prim == NO_HIT ? RIGHT : ref_clear ? WRONG : GRAZING;
-    if (!(h->t > 0.0f && h->t <= FLT_MAX)) return WRONG;               /* NaN, behind, inf */
-    int plane = plane_double(&m->tris[h->prim], o, d, h->t, &t, &off);
-    if (plane < 0) return WRONG;
-    if (plane == 0) return GRAZING;                                     /* the ray in the plane */
-    if (fabs(t - h->t) > 1e-5 * t + 1e-7 && off > GRAZE) return WRONG;
-    double w = edge_margin(&m->tris[h->prim], o, d);
-    if (w < -GRAZE) return WRONG;
-    /* A clear hit on another triangle in front, unless it is in front by no more
-     * than float precision (two triangles that cross there). */
-    if (ref.prim != NO_HIT && ref.prim != h->prim && tr < h->t * (1.0 - 1e-5)) {
-        double tr2, off_ref;
-        int near_plane = plane_double(&m->tris[ref.prim], o, d, h->t, &tr2, &off_ref) > 0 && off_ref <= GRAZE;
-        return ref_clear && !near_plane ? WRONG : GRAZING;
-    }
-    int other_tri = ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr;
-    return !(w >= 0.0) || other_tri ? GRAZING : RIGHT;
-}
-
 /* Two answers are the same when both miss or both hit at the same t. */
 static int same_answer(const hit *a, const hit *b)
 {
     if (a->prim == NO_HIT || b->prim == NO_HIT) return a->prim == NO_HIT && b->prim == NO_HIT;
-    return fabs((double)a->t - b->t) <= 1e-5 * fabs((double)b->t) + 1e-7;
+    return fabs((double)a->t - b->t) <= 1e-5 * fabs((double)b->t);   /* relative: any scale */
 }
 
 /* The reference costs N triangle tests per ray, far too many for every ray (1M
@@ -484,9 +374,9 @@ static size_t count_wrong(const mesh *m, const ray_in *rays, size_t n, const hit
         hit_d ref = brute_intersect_double(m, o, d, INFINITY);
         const hit *answers[3] = { &wt[i], &mt[i], other };
         for (int k = 0; k < (emb ? 3 : 2); k++) {
-            int j = judge(m, o, d, answers[k], ref);
-            wrong[k] += (size_t)(j == WRONG);
-            graze[k] += (size_t)(j == GRAZING);
+            int j = brute_judge(m, o, d, answers[k], ref);
+            wrong[k] += (size_t)(j == JUDGE_WRONG);
+            graze[k] += (size_t)(j == JUDGE_GRAZING);
         }
         checked++;
     }
@@ -732,7 +622,7 @@ int main(int argc, char **argv)
 #else
            "our mt", "our mt",
 #endif
-           AGREE_SAMPLE, GRAZE);
+           AGREE_SAMPLE, JUDGE_GRAZE);
     for (int si = 0; si < NSCENES; si++)
         if (all[si].ok) { bvh_free(&all[si].tree); scene_free(&all[si].s); }
 #ifdef HAVE_EMBREE
