@@ -192,9 +192,14 @@ static int load_named(const char *spec, mesh *m, char *err, size_t errlen)
     return NAMED_NONE;
 }
 
-static void no_such_scene(const char *spec, char *err, size_t errlen)
+static void no_such_scene(const char *spec, const char *path, char *err, size_t errlen)
 {
     char bl[256], cl[128];
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
+        set_err(err, errlen, "%s: is a directory, not a mesh or scene file", spec);
+        return;
+    }
     set_err(err, errlen, "%s: no such file or built-in scene (built-ins: %s; after `make scenes`: %s)",
             spec, builtin_list(bl, sizeof bl), cached_list(cl, sizeof cl));
 }
@@ -340,7 +345,7 @@ static int load_scene_mesh(const char *file, long line, const char *spec, mesh *
     if (is_file(path)) return mesh_load(path, m, err, errlen);   /* its own FILE:LINE */
     int r = load_named(spec, m, err, errlen);
     if (r == NAMED_OK) return 0;
-    if (r == NAMED_NONE) no_such_scene(spec, err, errlen);
+    if (r == NAMED_NONE) no_such_scene(spec, path, err, errlen);
     if (r != NAMED_LOADER_ERROR) prefix_err(err, errlen, file, line);
     return -1;
 }
@@ -438,7 +443,7 @@ int scene_load(const char *spec, scene *s, char *err, size_t errlen)
                                      : mesh_load(spec, &s->mesh, err, errlen);
     } else {
         int r = load_named(spec, &s->mesh, err, errlen);
-        if (r == NAMED_NONE) no_such_scene(spec, err, errlen);
+        if (r == NAMED_NONE) no_such_scene(spec, spec, err, errlen);
         rc = r == NAMED_OK ? 0 : -1;
     }
     if (rc != 0) scene_free(s);

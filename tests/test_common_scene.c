@@ -461,6 +461,7 @@ START_TEST(test_spec_errors)
     ASSERT_LOAD_FAILS("nosuch", "sphere");
     ASSERT_LOAD_FAILS("nosuch:5", "no such file");
     ASSERT_LOAD_FAILS("/nonexistent/dir/mesh.obj", "no such file");
+    ASSERT_LOAD_FAILS("/tmp", "/tmp: is a directory, not a mesh or scene file");
     ASSERT_LOAD_FAILS("", "empty");
     ASSERT_LOAD_FAILS("bunny:100", "COUNT");
 
@@ -629,6 +630,7 @@ START_TEST(test_scene_file_errors)
     scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0\ncamera eye 0 0 5 target 0 0 0\n",
                 ":3: a second camera record");
     scene_fails("mesh\n", ":1: mesh");
+    scene_fails("mesh /tmp\n", "err.scene:1: /tmp: is a directory");
     scene_fails("mesh ok.tri extra\n", ":1: mesh");
     scene_fails("\n\nmesh missing.tri\n", ":3: missing.tri: no such file");
     scene_fails("mesh sphere:abc\n", ":1: sphere:abc: bad triangle count");
