@@ -62,10 +62,10 @@ int main(int argc, char **argv)
     }
     if (reps < 1) reps = 1;
     static const char *cols[] = { "case", "variant", "test", "rays", "unlike brute", "off-tri", "NaN u,v",
-                                  "miss/extra vs double", "other tri", "max rel t err", "must-hit missed", "Mrays/s" };
+                                  "miss/extra vs double", "other tri", "wrong", "max rel t err", "must-hit missed", "Mrays/s" };
     report r;
     report_init(&r, "Stiff cases: the float triangle tests through the BVH, against brute force in float and in double",
-                12, cols);
+                13, cols);
     const stiff_builder *best = stiff_best_builder();
     int status = 0, nbuilders = 0;
     while (stiff_builders[nbuilders].name) nbuilders++;
@@ -100,7 +100,7 @@ int main(int argc, char **argv)
             for (int t = 0; t < 2; t++) {
                 tri_test test = (tri_test)t;
                 stiff_brute(&in, test, brute);
-                uint64_t differ = 0, off = 0, baduv = 0, fmiss = 0, fextra = 0, other = 0, missed = 0;
+                uint64_t differ = 0, off = 0, baduv = 0, fmiss = 0, fextra = 0, other = 0, missed = 0, wrong = 0;
                 double max_rel = 0.0;
                 for (int k = 0; k < nb; k++) {
                     if (!built[k]) continue;
@@ -117,6 +117,9 @@ int main(int argc, char **argv)
                         double e = fabs((double)brute[i].t - ref[i].t) / ref[i].t;
                         if (e > max_rel) max_rel = e;
                     }
+                    const double o[3] = { in.rays[i].o.x, in.rays[i].o.y, in.rays[i].o.z };
+                    const double d[3] = { in.rays[i].d.x, in.rays[i].d.y, in.rays[i].d.z };
+                    wrong += brute_judge(&in.m, o, d, &brute[i], ref[i]) == JUDGE_WRONG;
                     if ((in.rays[i].flags & STIFF_MUST_HIT) && !fh) missed++;
                     if (fh && !(isfinite(brute[i].u) && isfinite(brute[i].v))) baduv++;
                 }
@@ -141,6 +144,7 @@ int main(int argc, char **argv)
                 report_cell(&r, "%llu", (unsigned long long)baduv);
                 report_cell(&r, "%llu/%llu", (unsigned long long)fmiss, (unsigned long long)fextra);
                 report_cell(&r, "%llu", (unsigned long long)other);
+                report_cell(&r, "%llu", (unsigned long long)wrong);
                 report_cell(&r, "%.2g", max_rel);
                 report_cell(&r, "%llu", (unsigned long long)missed);
                 if (best_i >= 0) report_cell(&r, "%.2f", mrays);
@@ -166,11 +170,14 @@ int main(int argc, char **argv)
            "  rays are aimed exactly at vertices and edges: where an edge is shared either triangle is right\n"
            "  (\"other tri\" is then a tie), and at an open boundary (a lone triangle's edge, a grid's rim)\n"
            "  hit and miss are both right; a miss at a shared edge of a closed surface is a real leak.\n"
+           "wrong: of the float brute force's answers unlike the double one, those brute_judge (common/brute.c)\n"
+           "  calls wrong: off the triangle or its plane, or a clear hit missed, by more than %g float units\n"
+           "  (2^-24 of the largest coordinate magnitude); must be 0 (test_stiff fails otherwise).\n"
            "max rel t err: the largest |t - t_double| / t_double over rays hitting the same triangle.\n"
            "must-hit missed: rays aimed across a closed or flat surface (shared edges and vertices) that\n"
            "  missed it; the watertight test must have 0.\n"
            "Mrays/s: closest-hit traversal of these rays, tree of '%s', median of %d.\n",
-           nbuilders, best->name, reps);
+           nbuilders, JUDGE_GRAZE, best->name, reps);
     char path[1024];
     snprintf(path, sizeof path, "%s/stiff.csv", out_dir);
     if (report_write_csv(&r, path) == 0) printf("wrote %s\n", path);
