@@ -8,7 +8,8 @@
  *
  * Decisions worth knowing:
  *  - '#' starts a comment anywhere on a line, in all three formats. Lines end in
- *    LF, CRLF or a lone CR.
+ *    LF, CRLF or a lone CR; a run of CRs, with or without an LF after it, is one
+ *    line end.
  *  - Numbers are read with strtod in the C locale (a program that calls setlocale
  *    with a comma-decimal locale would break every text mesh format anyway).
  *  - Coordinates must be finite floats: NaN, inf and overflow such as 1e99 are
@@ -95,14 +96,17 @@ static int tok_len(const char *s)
     return n;
 }
 
-/* Read the file into r->buf and refuse binary data (NUL or other control bytes). */
-static int open_reader(reader *r, const char *path, char *err, size_t errlen)
+/* Read the whole file into r->buf, NUL-terminated. NUL bytes are data only in a file
+ * that starts with binary_magic (a binary PLY body; NULL for the text formats): in
+ * any other file the first chunk holding one ends the read, since the text check
+ * refuses the file anyway (and /dev/zero would never end). */
+static int read_file(reader *r, const char *path, char *err, size_t errlen, const char *binary_magic)
 {
     memset(r, 0, sizeof *r);
     r->path = path; r->err = err; r->errlen = errlen;
     FILE *f = fopen(path, "rb");
     if (!f) return fail(r, "cannot open: %s", strerror(errno));
-    size_t len = 0, cap = 0;
+    size_t len = 0, cap = 0, magic = binary_magic ? strlen(binary_magic) : 0;
     int rc = 0;
     for (;;) {
         if (cap - len < 2) {   /* keep room for the terminating NUL */
@@ -115,7 +119,7 @@ static int open_reader(reader *r, const char *path, char *err, size_t errlen)
         size_t want = cap - len - 1, got = fread(r->buf + len, 1, want, f);
         int nul = memchr(r->buf + len, 0, got) != NULL;   /* stop early on /dev/zero */
         len += got;
-        if (nul) break;
+        if (nul && !(magic && len >= magic && memcmp(r->buf, binary_magic, magic) == 0)) break;
         if (got < want) {
             if (ferror(f)) rc = fail(r, "cannot read: %s", strerror(errno));
             break;
@@ -126,20 +130,39 @@ static int open_reader(reader *r, const char *path, char *err, size_t errlen)
     r->buf[len] = '\0';
     r->next = r->buf;
     r->end = r->buf + len;
-    long line = 1;
-    for (size_t i = 0; i < len; i++) {
-        unsigned char c = (unsigned char)r->buf[i];
-        /* A CR not followed by LF ends a line too (classic Mac OS files): read as one
-         * line, such a file would lose everything after its first statement. */
-        if (c == '\r' && r->buf[i + 1] != '\n') r->buf[i] = '\n', c = '\n';
-        if (c == '\n') line++;
-        else if ((c < 0x20 && !is_blank(c)) || c == 0x7f) {
-            r->line = line;
-            return c == 0 ? fail(r, "binary file (NUL byte), not a text mesh")
-                          : fail(r, "binary file (control byte 0x%02x), not a text mesh", c);
+    return 0;
+}
+
+/* Make [from, r->end) text for the line parsers: every line end becomes an LF. from
+ * starts line number `line`. Returns the first control byte (NUL or another byte
+ * below 0x20 that is not a blank, or DEL), with r->line set to its line, or NULL. */
+static char *check_text(reader *r, char *from, long line)
+{
+    for (char *c = from; c < r->end; c++) {
+        if (*c == '\r') {
+            /* A run of CRs is one line end, with or without an LF after it. A CR not
+             * followed by LF ends a line (classic Mac OS files: read as one line, such
+             * a file would lose everything after its first statement), and "\r\r\n"
+             * (CRLF through a transfer that added a CR) is one line end, not two. */
+            while (c[1] == '\r') c++;          /* *r->end is the terminating NUL */
+            if (c[1] != '\n') *c = '\n';
         }
+        unsigned char u = (unsigned char)*c;
+        if (u == '\n') line++;
+        else if ((u < 0x20 && !is_blank(u)) || u == 0x7f) { r->line = line; return c; }
     }
-    if (len >= 3 && memcmp(r->buf, "\xEF\xBB\xBF", 3) == 0) r->next += 3;   /* UTF-8 BOM */
+    return NULL;
+}
+
+/* Read a text mesh file whole and refuse binary data (NUL or other control bytes). */
+static int open_reader(reader *r, const char *path, char *err, size_t errlen)
+{
+    if (read_file(r, path, err, errlen, NULL)) return -1;
+    const char *bad = check_text(r, r->buf, 1);
+    if (bad)
+        return *bad == 0 ? fail(r, "binary file (NUL byte), not a text mesh")
+                         : fail(r, "binary file (control byte 0x%02x), not a text mesh", (unsigned char)*bad);
+    if (r->end - r->buf >= 3 && memcmp(r->buf, "\xEF\xBB\xBF", 3) == 0) r->next += 3;   /* UTF-8 BOM */
     return 0;
 }
 

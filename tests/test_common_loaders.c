@@ -254,6 +254,18 @@ START_TEST(cr_only_line_ends)
 }
 END_TEST
 
+/* A run of CRs is one line end, with an LF after it ("\r\r\n", CRLF through a
+ * transfer that added a CR) or without: error lines count it once. */
+START_TEST(cr_runs_are_one_line_end)
+{
+    fail_text("crcrlf.obj", "v 0 0 0\r\r\nv 1 0 0\r\r\nv 0 1 0\r\r\nf 1 2 7\r\r\n", ":4:", "out of range");
+    fail_text("crcr.obj", "v 0 0 0\r\rv 1 0 0\r\r\rv 0 1 0\r\rf 1 2 7\r\r", ":4:", "out of range");
+    fail_text("crcr.off", "OFF\r\r\n3 1 0\r\r0 0 0\r\r\n1 0 0\r\n0 1 0\r\r\r\n3 0 1 x\r\r\n", ":6:", "bad vertex index 'x'");
+    mesh m = load_ok("crcr.tri", "0 0 0 1 0 0 0 1 0\r\r\n0 0 1 1 0 1 0 1 1\r\r", 2);
+    mesh_free(&m);
+}
+END_TEST
+
 START_TEST(obj_crlf_error_lines)
 {
     fail_text("crlfbad.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 7\r\n", ":4:", "out of range");
@@ -613,6 +625,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, obj_short_faces);
     tcase_add_test(tc, obj_crlf_error_lines);
     tcase_add_test(tc, cr_only_line_ends);
+    tcase_add_test(tc, cr_runs_are_one_line_end);
     tcase_add_test(tc, obj_line_continuation);
     tcase_add_test(tc, off_counts_on_next_line);
     tcase_add_test(tc, off_counts_on_header_line);
