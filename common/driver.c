@@ -24,7 +24,7 @@ static void usage(const lesson *L, FILE *f)
     fprintf(f,
         "usage: %s [SCENE...] [options]\n"
         "%s\n\n"
-        "SCENE is a mesh file (.obj .off .tri), a .scene file, a built-in NAME[:COUNT[:SEED]]\n"
+        "SCENE is a mesh file (.obj .off .ply .tri), a .scene file, a built-in NAME[:COUNT[:SEED]]\n"
         "or a cached real mesh (bunny armadillo elephant dragon; `make scenes`). Default: %s.\n"
         "Built-ins:",
         L->id, L->title, L->default_scene);

@@ -1,8 +1,9 @@
 /* mesh.h - a triangle soup with centroids, and its loaders.
  *
- * Loaders read Wavefront OBJ, OFF and the plain .tri format (nine floats per line:
- * the three vertices of one triangle). They either load the whole file or refuse it
- * with a message "FILE:LINE: reason"; a half-loaded mesh is never returned. */
+ * Loaders read Wavefront OBJ, OFF, PLY (ASCII or binary) and the plain .tri format
+ * (nine floats per line: the three vertices of one triangle). They either load the
+ * whole file or refuse it with a message "FILE:LINE: reason" (in a binary PLY body,
+ * "FILE: ELEMENT N of COUNT (byte B): reason"); a half-loaded mesh is never returned. */
 #ifndef PBVH_MESH_H
 #define PBVH_MESH_H
 
@@ -38,11 +39,12 @@ static inline aabb tri_bounds(const tri *t)
  * Builders call this: a NaN must never reach a box. */
 long mesh_find_nonfinite(const mesh *m);
 
-/* Load by extension (.obj, .off, .tri; case-insensitive). On failure returns -1,
+/* Load by extension (.obj, .off, .ply, .tri; case-insensitive). On failure returns -1,
  * leaves *m empty and writes "FILE:LINE: reason" (or "FILE: reason") into err. */
 int mesh_load(const char *path, mesh *m, char *err, size_t errlen);
 int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen);
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen);
 int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen);
+int mesh_load_ply(const char *path, mesh *m, char *err, size_t errlen);
 
 #endif

@@ -1,15 +1,16 @@
-/* mesh_load.c - the OBJ, OFF and .tri loaders.
+/* mesh_load.c - the OBJ, OFF, .tri and PLY loaders.
  *
- * Every loader reads the whole file into memory, refuses binary data before parsing,
- * then walks it line by line. All three share one reader (lines, comments, error
- * messages "FILE:LINE: reason") and one number parser, so they reject bad input the
- * same way. Triangles go into a growing array that becomes the mesh only when the
- * whole file has parsed: on any error the caller gets nothing but the message.
+ * Every loader reads the whole file into memory, refuses binary data before parsing
+ * (PLY: in its header and an ASCII body), then walks it line by line (a binary PLY
+ * body: value by value). All share one reader (lines, comments, error messages
+ * "FILE:LINE: reason") and one number parser, so they reject bad input the same way.
+ * Triangles go into a growing array that becomes the mesh only when the whole file
+ * has parsed: on any error the caller gets nothing but the message.
  *
  * Decisions worth knowing:
- *  - '#' starts a comment anywhere on a line, in all three formats. Lines end in
- *    LF, CRLF or a lone CR; a run of CRs, with or without an LF after it, is one
- *    line end.
+ *  - '#' starts a comment anywhere on a line in OBJ, OFF and .tri (not in PLY).
+ *    Lines end in LF, CRLF or a lone CR; a run of CRs, with or without an LF after
+ *    it, is one line end.
  *  - Numbers are read with strtod in the C locale (a program that calls setlocale
  *    with a comma-decimal locale would break every text mesh format anyway).
  *  - Coordinates must be finite floats: NaN, inf and overflow such as 1e99 are
@@ -24,7 +25,19 @@
  *    does), and failing that in Geomview's free form (parse_off_layout). The
  *    keyword may be missing or glued to the counts. Text after the declared faces
  *    is an error because it means the header counts are wrong. Header counts are
- *    never trusted for allocation. */
+ *    never trusted for allocation.
+ *  - PLY (ascii, binary_little_endian, binary_big_endian 1.0): the header's lines end
+ *    in LF or CRLF, and a binary body starts right after end_header's. The vertex
+ *    element needs scalar x, y, z (any type); the face element a list named
+ *    vertex_indices or vertex_index of an integer type; every other property and
+ *    element is skipped, and elements may come in any order (indices are checked
+ *    against the header's vertex count, which a body that reads to its end has).
+ *    A file without a vertex element is refused; one without faces is an empty mesh.
+ *    An ASCII body has one element per line (blank lines tolerated). Anything after
+ *    the last element is an error, in binary too: it means the header is wrong.
+ *    Errors in a binary body, which has no lines, name the element, its number and
+ *    the byte where it starts ("FILE: face 17 of 200 (byte 1234): reason"). Binary
+ *    values are copied byte by byte in the file's order, whatever this machine's. */
 #include <ctype.h>
 #include <errno.h>
 #include <float.h>
@@ -40,6 +53,7 @@ typedef struct {
     char *buf, *next, *end;  /* the whole file, NUL-terminated; next unread byte */
     long line;               /* number of the line last returned; 0 = no line applies */
     long joined;             /* lines an OBJ continuation added after it (obj_next_content) */
+    int hash_is_data;        /* '#' starts no comment (PLY) */
     char *err;
     size_t errlen;
 } reader;
@@ -174,7 +188,7 @@ static char *next_line(reader *r)
     if (nl) { *nl = '\0'; r->next = nl + 1; } else r->next = r->end;
     r->line += 1 + r->joined;
     r->joined = 0;
-    char *hash = strchr(s, '#');
+    char *hash = r->hash_is_data ? NULL : strchr(s, '#');
     if (hash) *hash = '\0';
     return s;
 }
@@ -241,6 +255,19 @@ static tri *push_tri(reader *r, array *tris, unsigned long long extra)
 typedef struct { array tris, verts, faces, fwd; } work;
 typedef struct { uint32_t v[3]; } itri;                     /* OBJ triangle, 0-based */
 typedef struct { unsigned long long idx; long line; } fref; /* OBJ forward reference */
+
+/* The triangles of w->faces, whose indices have all been checked, from w->verts. */
+static int faces_to_tris(reader *r, work *w)
+{
+    const vec3 *V = w->verts.data;
+    const itri *F = w->faces.data;
+    if (array_reserve(r, &w->tris, w->faces.n)) return -1;
+    for (size_t i = 0; i < w->faces.n; i++) {
+        tri *t = array_push(r, &w->tris);
+        t->v0 = V[F[i].v[0]]; t->v1 = V[F[i].v[1]]; t->v2 = V[F[i].v[2]];
+    }
+    return 0;
+}
 
 static int obj_face(reader *r, char *s, work *w)
 {
@@ -328,14 +355,7 @@ static int parse_obj(reader *r, work *w)
                         f->idx + 1, nv);
         }
     }
-    const vec3 *V = w->verts.data;
-    const itri *F = w->faces.data;
-    if (array_reserve(r, &w->tris, w->faces.n)) return -1;
-    for (size_t i = 0; i < w->faces.n; i++) {
-        tri *t = array_push(r, &w->tris);
-        t->v0 = V[F[i].v[0]]; t->v1 = V[F[i].v[1]]; t->v2 = V[F[i].v[2]];
-    }
-    return 0;
+    return faces_to_tris(r, w);
 }
 
 /* OFF header keyword: [ST][C][N]OFF; the prefixes only add values to vertex lines.
@@ -456,17 +476,464 @@ static int parse_tri(reader *r, work *w)
     return 0;
 }
 
+/* ---- PLY ---- */
+
+enum { PLY_CHAR = 1, PLY_UCHAR, PLY_SHORT, PLY_USHORT, PLY_INT, PLY_UINT, PLY_FLOAT, PLY_DOUBLE };
+static const struct { const char *name, *alias; unsigned size; long long lo, hi; } PLY_TYPE[] = {
+    { "", "", 0, 0, 0 },
+    { "char", "int8", 1, INT8_MIN, INT8_MAX },      { "uchar", "uint8", 1, 0, UINT8_MAX },
+    { "short", "int16", 2, INT16_MIN, INT16_MAX },  { "ushort", "uint16", 2, 0, UINT16_MAX },
+    { "int", "int32", 4, INT32_MIN, INT32_MAX },    { "uint", "uint32", 4, 0, UINT32_MAX },
+    { "float", "float32", 4, 0, 0 },                { "double", "float64", 8, 0, 0 },
+};
+static int ply_is_int(int type) { return type < PLY_FLOAT; }
+
+/* What a property is to us. */
+enum { PLY_SKIP, PLY_X, PLY_Y, PLY_Z, PLY_INDICES };
+typedef struct {
+    const char *name;                 /* in the header, in r->buf */
+    unsigned char type, count_type;   /* count_type 0: a scalar; else a list of type */
+    unsigned char role;
+} ply_prop;
+
+typedef struct {
+    const char *name;
+    long line;                  /* its header line */
+    unsigned long long count;
+    size_t first, nprops;       /* its properties: props[first .. first + nprops) */
+    unsigned long long size;    /* its smallest size in binary: a list's count, and for
+                                 * the index list three indices (a face needs them) */
+    size_t values;              /* the same in ASCII values */
+    int lists;                  /* has a list: its size varies (else size is exact) */
+    char kind;                  /* 'v' the vertices, 'f' the faces, 0 skipped */
+    unsigned char roles;        /* bit r: a property with role r was declared */
+} ply_elem;
+
+typedef struct {
+    reader *r;
+    work *w;
+    array elems, props;
+    int format;                 /* 0 none yet, 'a' ascii, 'b' binary */
+    int swap;                   /* binary in the other byte order than this machine's */
+    unsigned long long nv;      /* the vertex element's count */
+    /* where the body is: element `at`'s number no (from 1), starting at byte `start` */
+    const ply_elem *at;
+    unsigned long long no;
+    size_t start;
+    /* the face being read: its first and previous index */
+    uint32_t first, prev;
+} ply;
+
+/* Is this machine little endian? Asked at run time: C99 has no way to say it. */
+static int host_little_endian(void)
+{
+    const uint16_t one = 1;
+    unsigned char first;
+    memcpy(&first, &one, 1);
+    return first == 1;
+}
+
+/* fail() in a PLY body. An ASCII body has lines; a binary one has none, so the
+ * message names the element, its number and the byte where it starts. */
+static int ply_fail(ply *p, const char *fmt, ...)
+{
+    char why[300];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, sizeof why, fmt, ap);
+    va_end(ap);
+    if (p->format == 'a') return fail(p->r, "%s", why);
+    return fail(p->r, "%.40s %llu of %llu (byte %zu): %s", p->at->name, p->no, p->at->count, p->start, why);
+}
+
+static int ply_type_of(const char *s)
+{
+    for (int t = PLY_CHAR; t <= PLY_DOUBLE; t++)
+        if (strcmp(s, PLY_TYPE[t].name) == 0 || strcmp(s, PLY_TYPE[t].alias) == 0) return t;
+    return 0;
+}
+
+/* The next blank-separated word of a header line, NUL-terminated in place; NULL at
+ * its end. */
+static char *ply_word(char **s)
+{
+    char *w = skip_blank(*s), *e = w;
+    if (!*w) return NULL;
+    while (*e && !is_blank((unsigned char)*e)) e++;
+    if (*e) *e++ = '\0';
+    *s = e;
+    return w;
+}
+
+/* The next header line into *line (NULL at the end of the file), checked as text.
+ * Header lines end in LF or CRLF only: a binary body starts right after the line end
+ * of end_header, so nothing after it may be read as text. */
+static int ply_header_line(reader *r, char **line)
+{
+    *line = NULL;
+    if (r->next >= r->end) return 0;
+    char *s = r->next, *nl = memchr(s, '\n', (size_t)(r->end - s)), *e = nl ? nl : r->end;
+    r->line++;
+    for (char *c = s; c < e; c++) {
+        unsigned char u = (unsigned char)*c;
+        if ((u < 0x20 && !is_blank(u)) || u == 0x7f)
+            return u == 0 ? fail(r, "binary data (NUL byte) in the header, before any end_header line")
+                          : fail(r, "binary data (control byte 0x%02x) in the header, before any end_header line", u);
+    }
+    *e = '\0';   /* a CR before it is a blank to the words */
+    r->next = nl ? nl + 1 : r->end;
+    *line = s;
+    return 0;
+}
+
+/* The element just declared is complete: does it have what we need? */
+static int ply_end_element(ply *p)
+{
+    if (!p->elems.n) return 0;
+    const ply_elem *e = (const ply_elem *)p->elems.data + p->elems.n - 1;
+    reader *r = p->r;
+    long here = r->line;
+    r->line = e->line;
+    if (e->kind == 'v')
+        for (int k = PLY_X; k <= PLY_Z; k++)
+            if (!(e->roles & 1u << k)) return fail(r, "the vertex element has no property '%c'", "xyz"[k - PLY_X]);
+    if (e->kind == 'f' && !(e->roles & 1u << PLY_INDICES))
+        return fail(r, "the face element has no vertex_indices (or vertex_index) list");
+    r->line = here;
+    return 0;
+}
+
+static int ply_element(ply *p, char *s)
+{
+    reader *r = p->r;
+    if (ply_end_element(p)) return -1;
+    char *name = ply_word(&s);
+    long long n;
+    if (!name) return fail(r, "missing element name");
+    if (parse_int(r, &s, &n, "element count", 0)) return -1;
+    if (*skip_blank(s)) return fail(r, "unexpected '%.*s' after the element count", tok_len(skip_blank(s)), skip_blank(s));
+    if (n < 0) return fail(r, "negative count %lld of element '%.40s'", n, name);
+    if (n > (long long)UINT32_MAX) return fail(r, "count %lld of element '%.40s' is too large", n, name);
+    char kind = strcmp(name, "vertex") == 0 ? 'v' : strcmp(name, "face") == 0 ? 'f' : 0;
+    for (size_t i = 0; kind && i < p->elems.n; i++)
+        if (((const ply_elem *)p->elems.data)[i].kind == kind) return fail(r, "a second %s element", name);
+    /* Every face makes a triangle at least. */
+    if (kind == 'f' && (unsigned long long)n > MESH_MAX_TRIS)
+        return fail(r, "%lld faces: more than %u triangles", n, (unsigned)MESH_MAX_TRIS);
+    ply_elem *e = array_push(r, &p->elems);
+    if (!e) return -1;
+    memset(e, 0, sizeof *e);
+    e->name = name; e->line = r->line; e->count = (unsigned long long)n; e->kind = kind;
+    e->first = p->props.n;
+    if (kind == 'v') p->nv = e->count;
+    return 0;
+}
+
+static int ply_property(ply *p, char *s)
+{
+    reader *r = p->r;
+    if (!p->elems.n) return fail(r, "a property before any element");
+    ply_elem *e = (ply_elem *)p->elems.data + p->elems.n - 1;
+    char *word = ply_word(&s), *count = NULL;
+    if (word && strcmp(word, "list") == 0) {
+        count = ply_word(&s);
+        word = ply_word(&s);
+    }
+    char *name = ply_word(&s), *extra = ply_word(&s);
+    if (!word) return fail(r, "missing property type");
+    if (!name) return fail(r, "missing property name");
+    if (extra) return fail(r, "unexpected '%.40s' after property '%.40s'", extra, name);
+    int type = ply_type_of(word), count_type = count ? ply_type_of(count) : 0;
+    if (count && !count_type) return fail(r, "unknown type '%.40s'", count);
+    if (!type) return fail(r, "unknown type '%.40s'", word);
+    if (count && !ply_is_int(count_type))
+        return fail(r, "list '%.40s' has a count of type '%s', not an integer type", name, count);
+    int role = PLY_SKIP;
+    if (e->kind == 'v' && name[0] >= 'x' && name[0] <= 'z' && !name[1]) {
+        role = PLY_X + (name[0] - 'x');
+        if (count) return fail(r, "vertex property '%s' is a list, not a number", name);
+    } else if (e->kind == 'f' && (strcmp(name, "vertex_indices") == 0 || strcmp(name, "vertex_index") == 0)) {
+        role = PLY_INDICES;
+        if (!count) return fail(r, "face property '%s' is a number, not a list of indices", name);
+        if (!ply_is_int(type)) return fail(r, "vertex indices of type '%s', not an integer type", word);
+    }
+    if (role != PLY_SKIP && e->roles & 1u << role)
+        return fail(r, role == PLY_INDICES ? "a second vertex index list '%s'" : "a second property '%s'", name);
+    ply_prop *q = array_push(r, &p->props);
+    if (!q) return -1;
+    q->name = name; q->type = (unsigned char)type; q->count_type = (unsigned char)count_type;
+    q->role = (unsigned char)role;
+    e->roles |= (unsigned char)(1u << role);
+    e->nprops++;
+    e->size += PLY_TYPE[count ? count_type : type].size + (role == PLY_INDICES ? 3 * PLY_TYPE[type].size : 0);
+    e->values += role == PLY_INDICES ? 4 : 1;
+    e->lists |= count != NULL;
+    return 0;
+}
+
+/* From the line after "ply" to the end of the end_header line. */
+static int ply_header(ply *p)
+{
+    reader *r = p->r;
+    for (;;) {
+        char *s, *key;
+        if (ply_header_line(r, &s)) return -1;
+        if (!s) return fail_eof(r, "the header has no end_header line", 0, 0);
+        if (!(key = ply_word(&s))) continue;   /* a blank line */
+        if (strcmp(key, "comment") == 0 || strcmp(key, "obj_info") == 0) continue;
+        if (strcmp(key, "format") == 0) {
+            char *name = ply_word(&s), *version = ply_word(&s), *extra = ply_word(&s);
+            if (p->format) return fail(r, "a second format line");
+            if (!name) return fail(r, "missing format");
+            if (strcmp(name, "ascii") == 0) p->format = 'a';
+            else if (strcmp(name, "binary_little_endian") == 0) p->format = 'b', p->swap = !host_little_endian();
+            else if (strcmp(name, "binary_big_endian") == 0) p->format = 'b', p->swap = host_little_endian();
+            else return fail(r, "unknown format '%.40s'", name);
+            if (!version) return fail(r, "missing format version");
+            if (strcmp(version, "1.0") != 0) return fail(r, "unknown PLY version '%.40s' (1.0 is the only one)", version);
+            if (extra) return fail(r, "unexpected '%.40s' after the format", extra);
+        } else if (strcmp(key, "element") == 0) {
+            if (ply_element(p, s)) return -1;
+        } else if (strcmp(key, "property") == 0) {
+            if (ply_property(p, s)) return -1;
+        } else if (strcmp(key, "end_header") == 0) {
+            if (*(s = skip_blank(s))) return fail(r, "unexpected '%.*s' after end_header", tok_len(s), s);
+            if (ply_end_element(p)) return -1;
+            if (!p->format) return fail(r, "the header has no format line");
+            for (size_t i = 0; i < p->elems.n; i++)
+                if (((const ply_elem *)p->elems.data)[i].kind == 'v') return 0;
+            return fail(r, "the header declares no vertex element");
+        } else {
+            return fail(r, "unknown header line '%.40s'", key);
+        }
+    }
+}
+
+/* One face's list of n indices is about to be read. */
+static int ply_face_start(ply *p, long long n)
+{
+    if (n < 3) return ply_fail(p, "face with %lld vertices (need at least 3)", n);
+    if ((unsigned long long)p->w->faces.n + (unsigned long long)(n - 2) > MESH_MAX_TRIS)
+        return ply_fail(p, "more than %u triangles", (unsigned)MESH_MAX_TRIS);
+    return 0;
+}
+
+/* Index k of the face: checked against the header's vertex count, which a body that
+ * reads to its end has (faces may come before the vertices), and fanned out as in
+ * OBJ and OFF: (first, previous, this one). */
+static int ply_face_index(ply *p, long long i, long long k)
+{
+    if (i < 0) return ply_fail(p, "vertex index %lld is negative", i);
+    if ((unsigned long long)i >= p->nv)
+        return ply_fail(p, "vertex index %lld is out of range (%llu vertices)", i, p->nv);
+    if (k == 0) p->first = (uint32_t)i;
+    if (k >= 2) {
+        itri *t = array_push(p->r, &p->w->faces);
+        if (!t) return -1;
+        t->v[0] = p->first; t->v[1] = p->prev; t->v[2] = (uint32_t)i;
+    }
+    p->prev = (uint32_t)i;
+    return 0;
+}
+
+/* A number token that is read over: it must be a number all the same. */
+static int skip_number(reader *r, char **p, const char *prop)
+{
+    char *s = skip_blank(*p), *end;
+    if (!*s) return fail(r, "missing value of property '%.40s'", prop);
+    (void)strtod(s, &end);
+    if (end == s || (*end && !is_blank((unsigned char)*end)))
+        return fail(r, "bad value '%.*s' of property '%.40s'", tok_len(s), s, prop);
+    *p = end;
+    return 0;
+}
+
+/* One element of an ASCII body: one line (blank lines between them are tolerated). */
+static int ply_ascii_element(ply *p, const ply_elem *e, vec3 *v)
+{
+    reader *r = p->r;
+    char *s = next_content(r);
+    if (!s) return fail(r, "file ends before %.40s %llu of %llu", e->name, p->no, e->count);
+    const ply_prop *q = (const ply_prop *)p->props.data + e->first;
+    for (size_t j = 0; j < e->nprops; j++, q++) {
+        if (!q->count_type) {
+            if (q->role == PLY_SKIP) { if (skip_number(r, &s, q->name)) return -1; continue; }
+            float *c = q->role == PLY_X ? &v->x : q->role == PLY_Y ? &v->y : &v->z;
+            if (parse_float(r, &s, c, "coordinate")) return -1;
+            continue;
+        }
+        long long n;
+        if (parse_int(r, &s, &n, "list count", 0)) return -1;
+        if (n < 0) return fail(r, "negative list count %lld", n);
+        if (n > PLY_TYPE[q->count_type].hi)
+            return fail(r, "list count %lld does not fit its type '%s'", n, PLY_TYPE[q->count_type].name);
+        if (q->role == PLY_INDICES && ply_face_start(p, n)) return -1;
+        for (long long k = 0; k < n; k++) {
+            if (q->role == PLY_SKIP) { if (skip_number(r, &s, q->name)) return -1; continue; }
+            long long i;
+            if (parse_int(r, &s, &i, "vertex index", 0) || ply_face_index(p, i, k)) return -1;
+        }
+    }
+    if (*(s = skip_blank(s))) return fail(r, "more values than the %.40s element has properties: '%.*s'",
+                                          e->name, tok_len(s), s);
+    return 0;
+}
+
+/* Are there n more bytes in the binary body? */
+static int ply_need(ply *p, unsigned long long n)
+{
+    if (n <= (unsigned long long)(p->r->end - p->r->next)) return 0;
+    return fail(p->r, "file ends inside %.40s %llu of %llu (byte %zu)", p->at->name, p->no, p->at->count, p->start);
+}
+
+/* The value of type t at p, whose bytes are known to be there, in the file's byte
+ * order: copied byte by byte (no unaligned or type-punned load). */
+static long long ply_get_int(const char *p, int t, int swap)
+{
+    unsigned char b[8];
+    unsigned n = PLY_TYPE[t].size;
+    for (unsigned i = 0; i < n; i++) b[i] = (unsigned char)p[swap ? n - 1 - i : i];
+    int8_t c; int16_t h; uint16_t uh; int32_t i32; uint32_t u32;
+    switch (t) {
+    case PLY_CHAR: memcpy(&c, b, 1); return c;
+    case PLY_UCHAR: return b[0];
+    case PLY_SHORT: memcpy(&h, b, 2); return h;
+    case PLY_USHORT: memcpy(&uh, b, 2); return uh;
+    case PLY_INT: memcpy(&i32, b, 4); return i32;
+    default: memcpy(&u32, b, 4); return u32;
+    }
+}
+
+static double ply_get_real(const char *p, int t, int swap)
+{
+    if (ply_is_int(t)) return (double)ply_get_int(p, t, swap);
+    unsigned char b[8];
+    unsigned n = PLY_TYPE[t].size;
+    for (unsigned i = 0; i < n; i++) b[i] = (unsigned char)p[swap ? n - 1 - i : i];
+    float f; double d;
+    if (t == PLY_FLOAT) { memcpy(&f, b, 4); return f; }
+    memcpy(&d, b, 8);
+    return d;
+}
+
+static int ply_binary_element(ply *p, const ply_elem *e, vec3 *v)
+{
+    reader *r = p->r;
+    const ply_prop *q = (const ply_prop *)p->props.data + e->first;
+    for (size_t j = 0; j < e->nprops; j++, q++) {
+        if (!q->count_type) {
+            unsigned size = PLY_TYPE[q->type].size;
+            if (ply_need(p, size)) return -1;
+            if (q->role != PLY_SKIP) {
+                double d = ply_get_real(r->next, q->type, p->swap);
+                if (!(fabs(d) <= FLT_MAX))   /* also true for NaN; checked before converting */
+                    return ply_fail(p, "coordinate %g is not a finite float", d);
+                *(q->role == PLY_X ? &v->x : q->role == PLY_Y ? &v->y : &v->z) = (float)d;
+            }
+            r->next += size;
+            continue;
+        }
+        unsigned size = PLY_TYPE[q->type].size;
+        if (ply_need(p, PLY_TYPE[q->count_type].size)) return -1;
+        long long n = ply_get_int(r->next, q->count_type, p->swap);
+        r->next += PLY_TYPE[q->count_type].size;
+        if (n < 0) return ply_fail(p, "negative list count %lld", n);
+        if (ply_need(p, (unsigned long long)n * size)) return -1;   /* n < 2^32: no overflow */
+        if (q->role == PLY_SKIP) { r->next += (size_t)n * size; continue; }
+        if (ply_face_start(p, n)) return -1;
+        for (long long k = 0; k < n; k++, r->next += size)
+            if (ply_face_index(p, ply_get_int(r->next, q->type, p->swap), k)) return -1;
+    }
+    return 0;
+}
+
+static int ply_body(ply *p)
+{
+    reader *r = p->r;
+    work *w = p->w;
+    if (p->format == 'a') {
+        r->hash_is_data = 1;   /* PLY has no comments in its body */
+        const char *bad = check_text(r, r->next, r->line + 1);
+        if (bad)
+            return *bad == 0 ? fail(r, "binary data (NUL byte) in an ASCII body")
+                             : fail(r, "binary data (control byte 0x%02x) in an ASCII body", (unsigned char)*bad);
+    } else {
+        r->line = 0;   /* no lines from here on */
+    }
+    for (size_t i = 0; i < p->elems.n; i++) {
+        const ply_elem *e = (const ply_elem *)p->elems.data + i;
+        p->at = e;
+        if (e->nprops == 0 || e->count == 0) continue;   /* takes no bytes */
+        /* The header only hints at the sizes: no reservation beyond what the bytes
+         * left could hold (an ASCII value takes two bytes at least, with its blank). */
+        size_t left = (size_t)(r->end - r->next);
+        unsigned long long least = p->format == 'a' ? 2 * (unsigned long long)e->values : e->size;
+        size_t most = (size_t)(left / least + 1);
+        if (e->kind == 'v' && array_reserve(r, &w->verts, e->count < most ? (size_t)e->count : most)) return -1;
+        if (e->kind == 'f' && array_reserve(r, &w->faces, e->count < most ? (size_t)e->count : most)) return -1;
+        if (p->format == 'b' && !e->kind && !e->lists) {
+            /* Skipped whole, being of a fixed size; the error names the first element
+             * the bytes left cannot hold. */
+            unsigned long long whole = left / e->size;
+            if (e->count > whole) {
+                p->no = whole + 1;
+                r->next += (size_t)(whole * e->size);
+                p->start = (size_t)(r->next - r->buf);
+                return ply_need(p, e->size);
+            }
+            r->next += (size_t)(e->count * e->size);
+            continue;
+        }
+        for (p->no = 1; p->no <= e->count; p->no++) {
+            vec3 scratch, *v = &scratch;
+            if (e->kind == 'v' && !(v = array_push(r, &w->verts))) return -1;
+            p->start = (size_t)(r->next - r->buf);
+            if (p->format == 'a' ? ply_ascii_element(p, e, v) : ply_binary_element(p, e, v)) return -1;
+        }
+    }
+    if (p->format == 'a' && next_content(r))
+        return fail(r, "more data after the last element the header declares");
+    if (p->format == 'b' && r->next < r->end)
+        return fail(r, "data after the last element (%zu bytes): the header's counts or types must be wrong",
+                    (size_t)(r->end - r->next));
+    return faces_to_tris(r, w);
+}
+
+static int parse_ply(reader *r, work *w)
+{
+    ply p;
+    memset(&p, 0, sizeof p);
+    p.r = r; p.w = w;
+    p.elems.elem = sizeof(ply_elem);
+    p.props.elem = sizeof(ply_prop);
+    /* The magic line: "ply", then LF or CRLF. */
+    char *c = r->buf + 3;
+    while (c < r->end && *c != '\n' && is_blank((unsigned char)*c)) c++;
+    r->line = 1;
+    int rc;
+    if (r->end - r->buf < 3 || memcmp(r->buf, "ply", 3) != 0 || (c < r->end && *c != '\n'))
+        rc = fail(r, "not a PLY file (its first line must be 'ply')");
+    else {
+        r->next = c < r->end ? c + 1 : c;
+        rc = ply_header(&p) || ply_body(&p) ? -1 : 0;
+    }
+    free(p.elems.data);
+    free(p.props.data);
+    return rc;
+}
+
 /* Read, parse, and only then hand the triangles over to *m. *parse_failed (when
- * given) tells whether it was the parse that failed, rather than reading the file. */
+ * given) tells whether it was the parse that failed, rather than reading the file.
+ * binary: the file may have a binary body (PLY), which its parser checks itself. */
 static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse)(reader *, work *),
-                int *parse_failed)
+                int *parse_failed, int binary)
 {
     reader r;
     work w = { { NULL, 0, 0, sizeof(tri) }, { NULL, 0, 0, sizeof(vec3) },
                { NULL, 0, 0, sizeof(itri) }, { NULL, 0, 0, sizeof(fref) } };
     memset(m, 0, sizeof *m);
     if (err && errlen) err[0] = '\0';
-    int rc = open_reader(&r, path, err, errlen);
+    int rc = binary ? read_file(&r, path, err, errlen, "ply") : open_reader(&r, path, err, errlen);
     if (parse_failed) *parse_failed = 0;
     if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = 1;
     if (rc == 0 && w.tris.n > 0) {
@@ -488,7 +955,7 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
     return rc;
 }
 
-int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_obj, NULL); }
+int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_obj, NULL, 0); }
 /* One vertex or face per line first. When that layout does not parse, the free-form
  * one; if that fails too, the first attempt's error is reported (the free form's
  * own messages are never shown). The usual layout is far the likelier intent, and
@@ -497,12 +964,13 @@ int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return 
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen)
 {
     int parse_failed;
-    if (load(path, m, err, errlen, parse_off_lines, &parse_failed) == 0) return 0;
-    if (!parse_failed || load(path, m, NULL, 0, parse_off_free, NULL) != 0) return -1;
+    if (load(path, m, err, errlen, parse_off_lines, &parse_failed, 0) == 0) return 0;
+    if (!parse_failed || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0) return -1;
     if (err && errlen) err[0] = '\0';
     return 0;
 }
-int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_tri, NULL); }
+int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_tri, NULL, 0); }
+int mesh_load_ply(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_ply, NULL, 1); }
 
 /* Does path end in ".ext", ignoring case? */
 static int has_ext(const char *path, const char *ext)
@@ -519,7 +987,8 @@ int mesh_load(const char *path, mesh *m, char *err, size_t errlen)
     if (has_ext(path, "obj")) return mesh_load_obj(path, m, err, errlen);
     if (has_ext(path, "off")) return mesh_load_off(path, m, err, errlen);
     if (has_ext(path, "tri")) return mesh_load_tri(path, m, err, errlen);
+    if (has_ext(path, "ply")) return mesh_load_ply(path, m, err, errlen);
     memset(m, 0, sizeof *m);
-    if (err && errlen) snprintf(err, errlen, "%s: unknown mesh format (expected .obj, .off or .tri)", path);
+    if (err && errlen) snprintf(err, errlen, "%s: unknown mesh format (expected .obj, .off, .ply or .tri)", path);
     return -1;
 }

@@ -2,7 +2,7 @@
  * an optional camera.
  *
  * A scene is named on the command line by a SPEC:
- *   a mesh file         path/to/mesh.obj | .off | .tri
+ *   a mesh file         path/to/mesh.obj | .off | .ply | .tri
  *   a scene file        path/to/name.scene (format below)
  *   a built-in          NAME[:COUNT[:SEED]], e.g. sphere, torus:200000, random:1000:7
  *   a cached real mesh  bunny, armadillo, elephant, dragon (after `make scenes`)

@@ -1,4 +1,4 @@
-/* test_common_loaders.c - the OBJ, OFF and .tri loaders, on good and bad input.
+/* test_common_loaders.c - the OBJ, OFF, .tri and PLY loaders, on good and bad input.
  *
  * Every error case checks the whole contract: -1, an empty mesh (even when *m held
  * garbage before the call), and a message that starts with "FILE:LINE: " (or
@@ -38,12 +38,12 @@ static void check_centroids(const mesh *m)
     }
 }
 
-/* Load text that must succeed with count triangles; the caller frees the mesh. */
-static mesh load_ok(const char *name, const char *text, uint32_t count)
+/* Load data that must succeed with count triangles; the caller frees the mesh. */
+static mesh load_data_ok(const char *name, const char *data, size_t len, uint32_t count)
 {
     mesh m;
     char err[ERRLEN];
-    int rc = load_data(name, text, strlen(text), &m, err);
+    int rc = load_data(name, data, len, &m, err);
     ck_assert_msg(rc == 0, "%s should load, got: %s", name, err);
     ck_assert_uint_eq(m.count, count);
     if (count == 0) {
@@ -55,6 +55,11 @@ static mesh load_ok(const char *name, const char *text, uint32_t count)
     }
     check_centroids(&m);
     return m;
+}
+
+static mesh load_ok(const char *name, const char *text, uint32_t count)
+{
+    return load_data_ok(name, text, strlen(text), count);
 }
 
 /* Load data that must fail. where is the text after the path (":3:" for line 3, ":"
@@ -521,6 +526,625 @@ START_TEST(tri_bad_lines)
 }
 END_TEST
 
+/* ---- PLY ---- */
+
+/* A PLY file built byte by byte: the header as text, then the body as text ('a') or
+ * in the byte order the format line names ('l', 'b'), spelled out here byte by byte
+ * whatever this machine's order is. */
+typedef struct { char data[1 << 19]; size_t n; char format; } plyfile;   /* static in a test: large */
+
+static void put_bytes(plyfile *f, const void *p, size_t n)
+{
+    ck_assert_msg(f->n + n <= sizeof f->data, "test PLY file too large");
+    memcpy(f->data + f->n, p, n);
+    f->n += n;
+}
+static void put_text(plyfile *f, const char *s) { put_bytes(f, s, strlen(s)); }
+
+/* The low `size` bytes of v, in the file's byte order (two's complement for a
+ * negative v). */
+static void put_uint(plyfile *f, unsigned long long v, int size)
+{
+    for (int i = 0; i < size; i++) {
+        unsigned char b = (unsigned char)(v >> 8 * (f->format == 'b' ? size - 1 - i : i));
+        put_bytes(f, &b, 1);
+    }
+}
+
+/* One value of a PLY type: text in an ASCII body, else its bytes. */
+static void put_val(plyfile *f, const char *type, double v)
+{
+    if (f->format == 'a') {
+        char s[40];
+        snprintf(s, sizeof s, "%.17g ", v);
+        put_text(f, s);
+    } else if (strcmp(type, "double") == 0 || strcmp(type, "float64") == 0) {
+        uint64_t u;
+        memcpy(&u, &v, 8);
+        put_uint(f, u, 8);
+    } else if (strcmp(type, "float") == 0 || strcmp(type, "float32") == 0) {
+        float x = (float)v;
+        uint32_t u;
+        memcpy(&u, &x, 4);
+        put_uint(f, u, 4);
+    } else {
+        int size = strstr(type, "char") || strstr(type, "8") ? 1 : strstr(type, "short") || strstr(type, "16") ? 2 : 4;
+        put_uint(f, (unsigned long long)(long long)v, size);
+    }
+}
+
+/* The end of an element: its line end in an ASCII body. */
+static void put_end(plyfile *f)
+{
+    if (f->format == 'a' && f->n && f->data[f->n - 1] == ' ') f->data[f->n - 1] = '\n';
+}
+
+/* A float's bit pattern as a binary body value (NaN and inf, which put_val's text
+ * could not make). */
+static void put_f32_bits(plyfile *f, uint32_t bits) { put_uint(f, bits, 4); }
+
+static const char *ply_format_name(char format)
+{
+    return format == 'a' ? "ascii" : format == 'l' ? "binary_little_endian" : "binary_big_endian";
+}
+
+/* "ply", the format line, a comment, the given element and property lines, end_header. */
+static void ply_start(plyfile *f, char format, const char *elements)
+{
+    f->n = 0;
+    f->format = format;
+    put_text(f, "ply\nformat ");
+    put_text(f, ply_format_name(format));
+    put_text(f, " 1.0\ncomment made by test_common_loaders.c\nobj_info nothing\n");
+    put_text(f, elements);
+    put_text(f, "end_header\n");
+}
+
+static mesh ply_ok(const char *name, const plyfile *f, uint32_t count)
+{
+    return load_data_ok(name, f->data, f->n, count);
+}
+
+static void ply_fails(const char *name, const plyfile *f, const char *where, const char *why)
+{
+    fail_data(name, f->data, f->n, where, why);
+}
+
+/* The reference mesh, a quad and a triangle: as OFF, and its PLY parts. */
+#define QT_OFF "OFF\n5 2 0\n0 0 0\n1.5 0 0\n1.5 1.25 0\n0 1.25 -0.5\n3 2 1\n4 0 1 2 3\n3 1 4 2\n"
+#define QT_VERTEX "element vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+#define QT_FACE "element face 2\nproperty list uchar int vertex_indices\n"
+static const double QT_V[5][3] = { { 0, 0, 0 }, { 1.5, 0, 0 }, { 1.5, 1.25, 0 }, { 0, 1.25, -0.5 }, { 3, 2, 1 } };
+static const int QT_F[2][5] = { { 4, 0, 1, 2, 3 }, { 3, 1, 4, 2 } };   /* size, indices */
+
+static void put_qt_vertices(plyfile *f, const char *type)
+{
+    for (int i = 0; i < 5; i++) {
+        for (int k = 0; k < 3; k++) put_val(f, type, QT_V[i][k]);
+        put_end(f);
+    }
+}
+
+static void put_qt_faces(plyfile *f, const char *count_type, const char *index_type)
+{
+    for (int i = 0; i < 2; i++) {
+        put_val(f, count_type, QT_F[i][0]);
+        for (int k = 1; k <= QT_F[i][0]; k++) put_val(f, index_type, QT_F[i][k]);
+        put_end(f);
+    }
+}
+
+/* m has exactly the triangles of the reference OFF, bit for bit and in order. */
+static void ck_is_qt(mesh *m, const char *what)
+{
+    mesh ref = load_ok("qt.off", QT_OFF, 3);
+    ck_assert_msg(m->count == ref.count, "%s: %u triangles, the OFF has %u", what, m->count, ref.count);
+    ck_assert_msg(memcmp(m->tris, ref.tris, ref.count * sizeof *ref.tris) == 0, "%s: triangles differ from the OFF's", what);
+    mesh_free(&ref);
+    mesh_free(m);
+}
+
+static const char PLY_FORMATS[] = "alb";
+
+START_TEST(ply_ascii_and_binary_agree)
+{
+    static plyfile f;
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        ply_start(&f, *fmt, QT_VERTEX QT_FACE);
+        put_qt_vertices(&f, "float");
+        put_qt_faces(&f, "uchar", "int");
+        mesh m = ply_ok("qt.ply", &f, 3);
+        ck_is_qt(&m, ply_format_name(*fmt));
+    }
+    /* The ASCII body as a writer lays it out, with a blank line tolerated. */
+    mesh m = load_ok("qt_text.ply", "ply\nformat ascii 1.0\n" QT_VERTEX QT_FACE "end_header\n"
+                     "0 0 0\n1.5 0 0\n1.5 1.25 0\n\n0 1.25 -0.5\n  3 2 1 \n4 0 1 2 3\n3 1 4 2", 3);
+    ck_is_qt(&m, "written out");
+}
+END_TEST
+
+/* Other vertex properties (normals, uchar colours, a double), x y z out of order,
+ * other face properties (a scalar before the index list, a texcoord list after it),
+ * and other elements before and after the faces: all skipped. */
+START_TEST(ply_extra_properties_and_elements)
+{
+    static plyfile f;
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        ply_start(&f, *fmt,
+                  "element edge 2\nproperty int vertex1\nproperty int32 vertex2\nproperty uchar red\n"
+                  "element vertex 5\nproperty uchar red\nproperty float y\nproperty double quality\n"
+                  "property float x\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                  "property float32 z\nproperty uint8 green\nproperty uchar blue\nproperty float confidence\n"
+                  "element face 2\nproperty uchar flags\nproperty list uchar int vertex_indices\n"
+                  "property list uint8 float texcoord\nproperty short material\n"
+                  "element material 2\nproperty list uchar char name\nproperty float64 shininess\n");
+        for (int i = 0; i < 2; i++) {
+            put_val(&f, "int", i); put_val(&f, "int", i + 1); put_val(&f, "uchar", 200);
+            put_end(&f);
+        }
+        for (int i = 0; i < 5; i++) {
+            put_val(&f, "uchar", 10 + i); put_val(&f, "float", QT_V[i][1]); put_val(&f, "double", 1e300);
+            put_val(&f, "float", QT_V[i][0]);
+            put_val(&f, "float", 0); put_val(&f, "float", 0); put_val(&f, "float", 1);
+            put_val(&f, "float32", QT_V[i][2]);
+            put_val(&f, "uint8", 255); put_val(&f, "uchar", 13); put_val(&f, "float", -1e30);
+            put_end(&f);
+        }
+        for (int i = 0; i < 2; i++) {
+            put_val(&f, "uchar", 7);
+            put_val(&f, "uchar", QT_F[i][0]);
+            for (int k = 1; k <= QT_F[i][0]; k++) put_val(&f, "int", QT_F[i][k]);
+            put_val(&f, "uint8", 2 * QT_F[i][0]);
+            for (int k = 0; k < 2 * QT_F[i][0]; k++) put_val(&f, "float", 0.25 * k);
+            put_val(&f, "short", -2);
+            put_end(&f);
+        }
+        for (int i = 0; i < 2; i++) {
+            put_val(&f, "uchar", 3); put_val(&f, "char", 'a'); put_val(&f, "char", 'b'); put_val(&f, "char", 'c');
+            put_val(&f, "float64", 0.5);
+            put_end(&f);
+        }
+        mesh m = ply_ok("extras.ply", &f, 3);
+        ck_is_qt(&m, ply_format_name(*fmt));
+    }
+}
+END_TEST
+
+/* uint8 counts with int32 indices, uint32 counts with uint32 indices named
+ * vertex_index (an older name), and others. */
+START_TEST(ply_index_list_types)
+{
+    static const char *const types[][2] = { { "uint8", "int32" }, { "uint32", "uint32" }, { "ushort", "uchar" },
+                                             { "char", "short" }, { "int", "uint16" }, { "uchar", "uint" } };
+    static plyfile f;
+    char header[300];
+    for (size_t t = 0; t < sizeof types / sizeof *types; t++)
+        for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+            snprintf(header, sizeof header, QT_VERTEX "element face 2\nproperty list %s %s %s\n", types[t][0],
+                     types[t][1], t == 1 ? "vertex_index" : "vertex_indices");
+            ply_start(&f, *fmt, header);
+            put_qt_vertices(&f, "float");
+            put_qt_faces(&f, types[t][0], types[t][1]);
+            mesh m = ply_ok("lists.ply", &f, 3);
+            char what[80];
+            snprintf(what, sizeof what, "%s %s in %s", types[t][0], types[t][1], ply_format_name(*fmt));
+            ck_is_qt(&m, what);
+        }
+}
+END_TEST
+
+START_TEST(ply_integer_and_double_coordinates)
+{
+    static plyfile f;
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        /* short: integers, negative ones too */
+        const short sv[3][3] = { { -300, 2, 0 }, { 1, -1, 32767 }, { 0, 7, -32768 } };
+        ply_start(&f, *fmt, "element vertex 3\nproperty short x\nproperty int16 y\nproperty short z\n"
+                  "element face 1\nproperty list uchar int vertex_indices\n");
+        for (int i = 0; i < 3; i++) {
+            for (int k = 0; k < 3; k++) put_val(&f, "short", sv[i][k]);
+            put_end(&f);
+        }
+        put_val(&f, "uchar", 3); put_val(&f, "int", 2); put_val(&f, "int", 0); put_val(&f, "int", 1); put_end(&f);
+        mesh m = ply_ok("short.ply", &f, 1);
+        ck_assert(vec_eq(m.tris[0].v0, 0, 7, -32768) && vec_eq(m.tris[0].v1, -300, 2, 0) &&
+                  vec_eq(m.tris[0].v2, 1, -1, 32767));
+        mesh_free(&m);
+        /* double: the reference mesh, and values only a double holds that round to floats */
+        ply_start(&f, *fmt, "element vertex 5\nproperty double x\nproperty float64 y\nproperty double z\n" QT_FACE);
+        put_qt_vertices(&f, "double");
+        put_qt_faces(&f, "uchar", "int");
+        m = ply_ok("double.ply", &f, 3);
+        ck_is_qt(&m, ply_format_name(*fmt));
+        ply_start(&f, *fmt, "element vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                  "element face 1\nproperty list uchar int vertex_indices\n");
+        const double dv[3] = { 0.1, 1e-310, 3.4e38 };
+        for (int i = 0; i < 3; i++) {
+            for (int k = 0; k < 3; k++) put_val(&f, "double", dv[(i + k) % 3]);
+            put_end(&f);
+        }
+        put_val(&f, "uchar", 3); put_val(&f, "int", 0); put_val(&f, "int", 1); put_val(&f, "int", 2); put_end(&f);
+        m = ply_ok("double2.ply", &f, 1);
+        ck_assert(vec_eq(m.tris[0].v0, 0.1f, 0.0f, 3.4e38f) && vec_eq(m.tris[0].v2, 3.4e38f, 0.1f, 0.0f));
+        mesh_free(&m);
+    }
+}
+END_TEST
+
+/* Header lines in LF or CRLF, with blanks before the line end; the binary body
+ * starts right after end_header's line end, even when its first byte is a CR or an
+ * LF. */
+START_TEST(ply_crlf_header)
+{
+    const char *header = "ply %sformat %s 1.0\t%scomment line ends%selement vertex 5 %sproperty uchar red%s"
+                         "property float x%sproperty float y%sproperty float z%selement face 2%s"
+                         "property list uchar int vertex_indices%send_header \t%s";
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++)
+        for (int crlf = 0; crlf < 2; crlf++)
+            for (int first = '\n'; first <= '\r'; first += '\r' - '\n') {
+                static plyfile f;
+                f.n = 0;
+                f.format = *fmt;
+                const char *e = crlf ? "\r\n" : "\n";
+                char text[600], what[80];
+                snprintf(text, sizeof text, header, e, ply_format_name(*fmt), e, e, e, e, e, e, e, e, e, e, e);
+                put_text(&f, text);
+                for (int i = 0; i < 5; i++) {
+                    put_val(&f, "uchar", i == 0 ? first : 1);   /* the body's first byte: an LF or a CR */
+                    for (int k = 0; k < 3; k++) put_val(&f, "float", QT_V[i][k]);
+                    put_end(&f);
+                    if (crlf && f.format == 'a') { f.data[f.n - 1] = '\r'; put_text(&f, "\n"); }
+                }
+                put_qt_faces(&f, "uchar", "int");
+                mesh m = ply_ok("crlf.ply", &f, 3);
+                snprintf(what, sizeof what, "%s, %s header, body from byte %d", ply_format_name(*fmt),
+                         crlf ? "CRLF" : "LF", first);
+                ck_is_qt(&m, what);
+            }
+    /* end_header at the very end of a file with nothing to read */
+    mesh m = load_ok("nobody.ply", "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 0\r\n"
+                     "property float x\r\nproperty float y\r\nproperty float z\r\nend_header", 0);
+    (void)m;
+}
+END_TEST
+
+/* Elements in any order: faces before the vertices they use. */
+START_TEST(ply_faces_before_vertices)
+{
+    static plyfile f;
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        ply_start(&f, *fmt, QT_FACE QT_VERTEX);
+        put_qt_faces(&f, "uchar", "int");
+        put_qt_vertices(&f, "float");
+        mesh m = ply_ok("facesfirst.ply", &f, 3);
+        ck_is_qt(&m, ply_format_name(*fmt));
+    }
+}
+END_TEST
+
+/* Vertices and no faces: an empty mesh, as an OBJ of vertices only or an OFF with 0
+ * faces. */
+START_TEST(ply_no_faces)
+{
+    static plyfile f;
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        ply_start(&f, *fmt, QT_VERTEX);
+        put_qt_vertices(&f, "float");
+        mesh m = ply_ok("points.ply", &f, 0);
+        ply_start(&f, *fmt, QT_VERTEX "element face 0\nproperty list uchar int vertex_indices\n");
+        put_qt_vertices(&f, "float");
+        m = ply_ok("nofaces.ply", &f, 0);
+        ply_start(&f, *fmt, "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element nothing 1000000000\n");
+        m = ply_ok("empty.ply", &f, 0);
+        (void)m;
+    }
+}
+END_TEST
+
+START_TEST(ply_bad_magic)
+{
+    fail_text("empty.ply", "", ":1:", "not a PLY file");
+    fail_text("upper.ply", "PLY\nformat ascii 1.0\n", ":1:", "not a PLY file");
+    fail_text("plyx.ply", "plyx\nformat ascii 1.0\n", ":1:", "not a PLY file");
+    fail_text("one.ply", "ply format ascii 1.0\n", ":1:", "not a PLY file");
+    fail_text("off.ply", QT_OFF, ":1:", "not a PLY file");
+    char stl[134] = "solid binary stl header";
+    fail_data("stl.ply", stl, sizeof stl, ":1:", "not a PLY file");
+    fail_text("bom.ply", "\xEF\xBB\xBFply\nformat ascii 1.0\n", ":1:", "not a PLY file");
+    fail_text("magiconly.ply", "ply", ":1:", "no end_header");
+}
+END_TEST
+
+#define PLY_HEAD(body) "ply\nformat ascii 1.0\n" body   /* lines 1 and 2 */
+
+START_TEST(ply_bad_header)
+{
+    fail_text("version.ply", "ply\nformat ascii 2.0\n", ":2:", "unknown PLY version '2.0'");
+    fail_text("version1.ply", "ply\nformat ascii 1\n", ":2:", "unknown PLY version '1'");
+    fail_text("noversion.ply", "ply\nformat ascii\n", ":2:", "missing format version");
+    fail_text("format.ply", "ply\ncomment x\nformat binary_middle_endian 1.0\n", ":3:", "unknown format 'binary_middle_endian'");
+    fail_text("nofmtname.ply", "ply\nformat\n", ":2:", "missing format");
+    fail_text("fmtextra.ply", "ply\nformat ascii 1.0 x\n", ":2:", "unexpected 'x'");
+    fail_text("twoformats.ply", PLY_HEAD("format ascii 1.0\n"), ":3:", "a second format line");
+    fail_text("noformat.ply", "ply\n" QT_VERTEX "end_header\n", ":6:", "no format line");
+    fail_text("type.ply", PLY_HEAD("element vertex 1\nproperty long x\n"), ":4:", "unknown type 'long'");
+    fail_text("type2.ply", PLY_HEAD("element vertex 1\nproperty float x\nproperty float128 y\n"), ":5:",
+              "unknown type 'float128'");
+    fail_text("counttype.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list ulong int vertex_indices\n"), ":8:",
+              "unknown type 'ulong'");
+    fail_text("floatcount.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list float int vertex_indices\n"), ":8:",
+              "not an integer type");
+    fail_text("floatcount2.ply", PLY_HEAD("element edge 1\nproperty list double int stuff\n"), ":4:",
+              "not an integer type");
+    fail_text("floatindex.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list uchar float vertex_indices\n"), ":8:",
+              "vertex indices of type 'float', not an integer type");
+    fail_text("doubleindex.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list uchar float64 vertex_index\n"), ":8:",
+              "not an integer type");
+    fail_text("noname.ply", PLY_HEAD("element vertex 1\nproperty float\n"), ":4:", "missing property name");
+    fail_text("notype.ply", PLY_HEAD("element vertex 1\nproperty\n"), ":4:", "missing property type");
+    fail_text("propextra.ply", PLY_HEAD("element vertex 1\nproperty float x y\n"), ":4:", "unexpected 'y'");
+    fail_text("propfirst.ply", PLY_HEAD("property float x\n"), ":3:", "a property before any element");
+    fail_text("keyword.ply", PLY_HEAD("elements vertex 1\n"), ":3:", "unknown header line 'elements'");
+    fail_text("hash.ply", PLY_HEAD("# a comment\n"), ":3:", "unknown header line '#'");
+}
+END_TEST
+
+START_TEST(ply_bad_elements)
+{
+    fail_text("noz.ply", PLY_HEAD("comment\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n"), ":4:",
+              "the vertex element has no property 'z'");
+    fail_text("nox.ply", PLY_HEAD("element vertex 1\nproperty float y\nproperty float z\n" QT_FACE "end_header\n"), ":3:",
+              "no property 'x'");
+    fail_text("listx.ply", PLY_HEAD("element vertex 1\nproperty list uchar float x\n"), ":4:", "'x' is a list");
+    fail_text("twox.ply", PLY_HEAD("element vertex 1\nproperty float x\nproperty double x\n"), ":5:", "a second property 'x'");
+    fail_text("noindices.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list uchar int vertex\nend_header\n"), ":7:",
+              "the face element has no vertex_indices");
+    fail_text("scalarindex.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty int vertex_indices\n"), ":8:",
+              "'vertex_indices' is a number, not a list");
+    fail_text("twolists.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list uchar int vertex_indices\n"
+                                       "property list uchar int vertex_index\n"), ":9:", "a second vertex index list");
+    fail_text("twovertex.ply", PLY_HEAD(QT_VERTEX QT_VERTEX), ":7:", "a second vertex element");
+    fail_text("twoface.ply", PLY_HEAD(QT_VERTEX QT_FACE QT_FACE), ":9:", "a second face element");
+    fail_text("novertex.ply", PLY_HEAD("element edge 0\nproperty int a\nend_header\n"), ":5:", "no vertex element");
+    fail_text("nothing.ply", PLY_HEAD("end_header\n"), ":3:", "no vertex element");
+    fail_text("negcount.ply", PLY_HEAD("element vertex -3\n"), ":3:", "negative count -3 of element 'vertex'");
+    fail_text("bigcount.ply", PLY_HEAD("comment\nelement edge 5000000000\n"), ":4:", "count 5000000000 of element 'edge' is too large");
+    fail_text("hugecount.ply", PLY_HEAD("element vertex 99999999999999999999\n"), ":3:", "out of range");
+    fail_text("xcount.ply", PLY_HEAD("element vertex x\n"), ":3:", "bad element count 'x'");
+    fail_text("nocount.ply", PLY_HEAD("element vertex\n"), ":3:", "missing element count");
+    fail_text("noelemname.ply", PLY_HEAD("element\n"), ":3:", "missing element name");
+    fail_text("countextra.ply", PLY_HEAD("element vertex 3 4\n"), ":3:", "unexpected '4'");
+    fail_text("manyfaces.ply", PLY_HEAD(QT_VERTEX "element face 2000000000\n"), ":7:", "more than 1073741824 triangles");
+}
+END_TEST
+
+START_TEST(ply_bad_header_end)
+{
+    fail_text("noend.ply", PLY_HEAD(QT_VERTEX), ":6:", "no end_header line");
+    fail_text("noend2.ply", PLY_HEAD(QT_VERTEX "\n\n"), ":8:", "no end_header line");
+    fail_text("endextra.ply", PLY_HEAD(QT_VERTEX "end_header 7\n"), ":7:", "unexpected '7' after end_header");
+    /* The header is text: a control byte in it, or a binary body after a header
+     * that lost its end_header line. */
+    fail_text("ctrl.ply", PLY_HEAD("comment a\x01z\n"), ":3:", "control byte 0x01");
+    static const char nul[] = "ply\nformat binary_little_endian 1.0\ncomment \0\n";
+    fail_data("nul.ply", nul, sizeof nul - 1, ":3:", "NUL byte");
+    static plyfile f;
+    f.n = 0; f.format = 'l';
+    put_text(&f, "ply\nformat binary_little_endian 1.0\n" QT_VERTEX);
+    put_qt_vertices(&f, "float");
+    ply_fails("lostend.ply", &f, ":7:", "binary data (NUL byte) in the header, before any end_header line");
+}
+END_TEST
+
+START_TEST(ply_bad_ascii_body)
+{
+#define QT_ASCII(body) PLY_HEAD(QT_VERTEX QT_FACE "end_header\n" body)   /* body from line 10 */
+#define QT_ASCII_VERTICES "0 0 0\n1.5 0 0\n1.5 1.25 0\n0 1.25 -0.5\n3 2 1\n"
+    fail_text("short.ply", QT_ASCII("0 0 0\n1 0 0\n\n"), ":12:", "file ends before vertex 3 of 5");
+    fail_text("shortf.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1 2"), ":15:", "file ends before face 2 of 2");
+    fail_text("more.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1 2\n3 0 1 2\n\n3 0 1 2\n"), ":18:",
+              "more data after the last element");
+    fail_text("morevalues.ply", QT_ASCII("0 0 0\n1 0 0 7\n"), ":11:", "more values than the vertex element has properties: '7'");
+    fail_text("moreindices.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1 2 4\n"), ":15:", "more values than the face");
+    fail_text("missing.ply", QT_ASCII("0 0 0\n1 0\n"), ":11:", "missing coordinate");
+    fail_text("wrapped.ply", QT_ASCII(QT_ASCII_VERTICES "4 0 1\n2 3\n"), ":15:", "missing vertex index");
+    fail_text("hash.ply", QT_ASCII("0 0 0 # origin\n"), ":10:", "more values than the vertex element");
+    fail_text("hashline.ply", QT_ASCII("# vertices\n"), ":10:", "bad coordinate '#'");
+    fail_text("nan.ply", QT_ASCII("0 0 0\n1 nan 0\n"), ":11:", "coordinate 'nan' is not a finite float");
+    fail_text("big.ply", QT_ASCII("0 0 0\n1 0 0\n0 0 1e99\n"), ":12:", "not a finite float");
+    fail_text("abc.ply", QT_ASCII("0 0 abc\n"), ":10:", "bad coordinate 'abc'");
+    fail_text("range.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1 2\n3 0 5 1\n"), ":16:",
+              "vertex index 5 is out of range (5 vertices)");
+    fail_text("neg.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 -1 1\n"), ":15:", "vertex index -1 is negative");
+    fail_text("xindex.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 x 1\n"), ":15:", "bad vertex index 'x'");
+    fail_text("floatindex.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1.0 2\n"), ":15:", "bad vertex index '1.0'");
+    fail_text("two.ply", QT_ASCII(QT_ASCII_VERTICES "2 0 1\n"), ":15:", "face with 2 vertices (need at least 3)");
+    fail_text("zero.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1 2\n0\n"), ":16:", "face with 0 vertices");
+    fail_text("negcount.ply", QT_ASCII(QT_ASCII_VERTICES "-1 0 1 2\n"), ":15:", "negative list count -1");
+    fail_text("bigcount.ply", QT_ASCII(QT_ASCII_VERTICES "300 0 1 2\n"), ":15:", "list count 300 does not fit its type 'uchar'");
+    fail_text("ctrl.ply", QT_ASCII("0 0 0\n1 0 0\x02\n"), ":11:", "binary data (control byte 0x02) in an ASCII body");
+    static const char nul[] = QT_ASCII("0 0 0\n\n1 0\0 0\n");
+    fail_data("nul.ply", nul, sizeof nul - 1, ":12:", "NUL byte");
+    /* Skipped properties are numbers all the same. */
+    fail_text("skipped.ply", PLY_HEAD("element vertex 1\nproperty float x\nproperty uchar red\nproperty float y\n"
+                                      "property float z\nend_header\n0 red 0 0\n"), ":9:", "bad value 'red' of property 'red'");
+    fail_text("skipmissing.ply", PLY_HEAD("element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                                          "property uchar red\nend_header\n0 0 0\n"), ":9:", "missing value of property 'red'");
+    fail_text("skiplist.ply", PLY_HEAD("element vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
+                                       "element edge 1\nproperty list char int ends\nend_header\n-2 1 2\n"), ":10:",
+              "negative list count -2");
+    /* A face count that the triangle limit refuses before its indices are read. */
+    fail_text("manytris.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list uint int vertex_indices\nend_header\n"
+                                       QT_ASCII_VERTICES "2000000000 0 1 2\n"), ":15:", "more than 1073741824 triangles");
+#undef QT_ASCII
+}
+END_TEST
+
+/* Binary errors name the element, its number and the byte where it starts. */
+START_TEST(ply_bad_binary_body)
+{
+    for (const char *fmt = "lb"; *fmt; fmt++) {
+        static plyfile f;
+        char why[200];
+        ply_start(&f, *fmt, QT_VERTEX QT_FACE);
+        const size_t body = f.n, faces = body + 5 * 12;
+        put_qt_vertices(&f, "float");
+        put_qt_faces(&f, "uchar", "int");
+        const size_t whole = f.n;
+        /* truncated: inside a vertex, inside a face's list, right before a face */
+        f.n = body + 2 * 12 + 5;
+        snprintf(why, sizeof why, "file ends inside vertex 3 of 5 (byte %zu)", body + 2 * 12);
+        ply_fails("cutv.ply", &f, ":", why);
+        f.n = faces + 17 + 3;
+        snprintf(why, sizeof why, "file ends inside face 2 of 2 (byte %zu)", faces + 17);
+        ply_fails("cutf.ply", &f, ":", why);
+        f.n = faces + 17;
+        ply_fails("cutf2.ply", &f, ":", why);
+        /* trailing bytes: the header's counts must be wrong */
+        f.n = whole;
+        put_text(&f, "\n\n\n\n");
+        ply_fails("trailing.ply", &f, ":", "data after the last element (4 bytes");
+        /* index out of range, negative, short face, negative list count */
+        f.n = faces + 17;
+        put_val(&f, "uchar", 3); put_val(&f, "int", 1); put_val(&f, "int", 5); put_val(&f, "int", 2);
+        snprintf(why, sizeof why, "face 2 of 2 (byte %zu): vertex index 5 is out of range (5 vertices)", faces + 17);
+        ply_fails("range.ply", &f, ":", why);
+        f.n = faces;
+        put_val(&f, "uchar", 3); put_val(&f, "int", -1); put_val(&f, "int", 0); put_val(&f, "int", 2);
+        snprintf(why, sizeof why, "face 1 of 2 (byte %zu): vertex index -1 is negative", faces);
+        ply_fails("neg.ply", &f, ":", why);
+        f.n = faces;
+        put_val(&f, "uchar", 2); put_val(&f, "int", 0); put_val(&f, "int", 1);
+        ply_fails("two.ply", &f, ":", "face 1 of 2 (byte");
+        ply_fails("two.ply", &f, ":", "face with 2 vertices (need at least 3)");
+        f.n = faces;   /* a list longer than the file */
+        put_val(&f, "uchar", 255);
+        put_val(&f, "int", 0);
+        ply_fails("longlist.ply", &f, ":", "file ends inside face 1 of 2");
+        /* non-finite coordinates: NaN and inf bit patterns */
+        const uint32_t bits[] = { 0x7fc00000u, 0x7f800000u, 0xff800000u, 0x7f800001u };
+        for (int b = 0; b < 4; b++) {
+            f.n = body + 12 + 4;
+            put_f32_bits(&f, bits[b]);
+            snprintf(why, sizeof why, "vertex 2 of 5 (byte %zu): coordinate", body + 12);
+            ply_fails("nonfinite.ply", &f, ":", why);
+            ply_fails("nonfinite.ply", &f, ":", "is not a finite float");
+        }
+        /* signed list count */
+        ply_start(&f, *fmt, QT_VERTEX "element face 1\nproperty list char int vertex_indices\n");
+        put_qt_vertices(&f, "float");
+        put_val(&f, "char", -3);
+        ply_fails("negcount.ply", &f, ":", "face 1 of 1 (byte");
+        ply_fails("negcount.ply", &f, ":", "negative list count -3");
+        /* doubles beyond float's range */
+        const double big[] = { 1e300, 3.5e38, -1e39 };
+        for (int b = 0; b < 3; b++) {
+            ply_start(&f, *fmt, "element vertex 2\nproperty double x\nproperty double y\nproperty double z\n");
+            put_val(&f, "double", 0); put_val(&f, "double", 0); put_val(&f, "double", 0);
+            put_val(&f, "double", 1); put_val(&f, "double", big[b]); put_val(&f, "double", 0);
+            ply_fails("bigdouble.ply", &f, ":", "vertex 2 of 2 (byte");
+            ply_fails("bigdouble.ply", &f, ":", "is not a finite float");
+        }
+        /* a skipped element of fixed size, cut short, and a skipped list's negative count */
+        ply_start(&f, *fmt, "element edge 3\nproperty int a\nproperty uchar b\n" QT_VERTEX);
+        const size_t edges = f.n;
+        put_val(&f, "int", 1); put_val(&f, "uchar", 1); put_val(&f, "int", 1);
+        snprintf(why, sizeof why, "file ends inside edge 2 of 3 (byte %zu)", edges + 5);
+        ply_fails("cutedge.ply", &f, ":", why);
+        ply_start(&f, *fmt, QT_FACE "element edge 1\nproperty list char int a\n" QT_VERTEX);
+        put_qt_faces(&f, "uchar", "int");
+        put_val(&f, "char", -1);
+        ply_fails("skiplist.ply", &f, ":", "edge 1 of 1 (byte");
+        ply_fails("skiplist.ply", &f, ":", "negative list count -1");
+        /* faces first: an index out of range still names its face */
+        ply_start(&f, *fmt, QT_FACE QT_VERTEX);
+        const size_t ff = f.n;
+        put_val(&f, "uchar", 3); put_val(&f, "int", 0); put_val(&f, "int", 1); put_val(&f, "int", 2);
+        put_val(&f, "uchar", 3); put_val(&f, "int", 0); put_val(&f, "int", 1); put_val(&f, "int", 9);
+        put_qt_vertices(&f, "float");
+        snprintf(why, sizeof why, "face 2 of 2 (byte %zu): vertex index 9 is out of range (5 vertices)", ff + 13);
+        ply_fails("facesfirst.ply", &f, ":", why);
+    }
+}
+END_TEST
+
+/* A 100 x 100 grid of quads, 20000 triangles: files of several hundred KB, whose
+ * binary bodies have NUL bytes beyond the first block read. */
+START_TEST(ply_many_triangles)
+{
+    static plyfile f;
+    const int g = 101;
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        ply_start(&f, *fmt, "element vertex 10201\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 10000\nproperty list uchar int vertex_indices\n");
+        for (int y = 0; y < g; y++)
+            for (int x = 0; x < g; x++) {
+                put_val(&f, "float", x); put_val(&f, "float", y); put_val(&f, "float", 0.25 * x);
+                put_end(&f);
+            }
+        for (int y = 0; y + 1 < g; y++)
+            for (int x = 0; x + 1 < g; x++) {
+                put_val(&f, "uchar", 4);
+                put_val(&f, "int", y * g + x); put_val(&f, "int", y * g + x + 1);
+                put_val(&f, "int", (y + 1) * g + x + 1); put_val(&f, "int", (y + 1) * g + x);
+                put_end(&f);
+            }
+        ck_assert_uint_gt(f.n, 200000);
+        mesh m = ply_ok("grid.ply", &f, 20000);
+        ck_assert(vec_eq(m.tris[19999].v0, 99, 99, 24.75f) && vec_eq(m.tris[19999].v2, 99, 100, 24.75f));
+        mesh_free(&m);
+    }
+}
+END_TEST
+
+/* The whole message, as a user sees it. */
+START_TEST(ply_binary_message)
+{
+    static plyfile f;
+    ply_start(&f, 'l', QT_VERTEX QT_FACE);
+    put_qt_vertices(&f, "float");
+    put_val(&f, "uchar", 3); put_val(&f, "int", 0); put_val(&f, "int", 7); put_val(&f, "int", 2);
+    mesh m;
+    char err[ERRLEN], want[700];
+    ck_assert_int_eq(load_data("msg.ply", f.data, f.n, &m, err), -1);
+    snprintf(want, sizeof want, "%s: face 1 of 2 (byte %zu): vertex index 7 is out of range (5 vertices)",
+             last_path, f.n - 13);
+    ck_assert_str_eq(err, want);
+}
+END_TEST
+
+START_TEST(ply_huge_counts)
+{
+    /* The header lies: this must fail at once, not allocate or loop for billions. */
+    clock_t t0 = clock();
+    static plyfile f;
+    char why[200];
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+        ply_start(&f, *fmt, "element vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 1000000000\nproperty list uint uint vertex_indices\n");
+        size_t body = f.n;
+        put_qt_vertices(&f, "float");
+        if (*fmt == 'a') ply_fails("hugev.ply", &f, ":16:", "file ends before vertex 6 of 4000000000");
+        snprintf(why, sizeof why, "file ends inside vertex 6 of 4000000000 (byte %zu)", body + 60);
+        if (*fmt != 'a') ply_fails("hugev.ply", &f, ":", why);
+        ply_start(&f, *fmt, "element edge 4000000000\nproperty double a\n" QT_VERTEX);
+        body = f.n;
+        put_val(&f, "double", 1);
+        put_val(&f, "double", 2);
+        if (*fmt == 'a') continue;
+        snprintf(why, sizeof why, "file ends inside edge 3 of 4000000000 (byte %zu)", body + 16);
+        ply_fails("hugeedge.ply", &f, ":", why);
+        ply_start(&f, *fmt, QT_VERTEX "element face 1\nproperty list uint uint vertex_indices\n");
+        put_qt_vertices(&f, "float");
+        put_val(&f, "uint", 4294967295.0);
+        put_val(&f, "uint", 0); put_val(&f, "uint", 1); put_val(&f, "uint", 2);
+        ply_fails("hugelist.ply", &f, ":", "file ends inside face 1 of 1");
+    }
+    ck_assert_msg((double)(clock() - t0) / CLOCKS_PER_SEC < 1.0, "huge headers took too long");
+}
+END_TEST
+
 /* ---- all formats ---- */
 
 START_TEST(binary_files)
@@ -567,7 +1191,11 @@ START_TEST(dispatch_by_extension)
     mesh_free(&m);
     m = load_ok("x.TRI", "0 0 0 1 0 0 0 1 0\n", 1);
     mesh_free(&m);
-    fail_text("mesh.ply", "ply\n", ":", "unknown mesh format");
+    m = load_ok("x.PLY", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 1);
+    mesh_free(&m);
+    fail_text("mesh.stl", "solid x\n", ":", "unknown mesh format (expected .obj, .off, .ply or .tri)");
     fail_text("noext", TRI_VERTS, ":", "unknown mesh format");
     fail_text("obj", TRI_VERTS, ":", "unknown mesh format");
     fail_text("dir.obj.gz", TRI_VERTS, ":", "unknown mesh format");
@@ -579,6 +1207,8 @@ START_TEST(dispatch_by_extension)
     mesh_free(&m);
     ck_assert_int_eq(mesh_load_off(last_path, &m, err, sizeof err), -1);
     ck_assert_ptr_nonnull(strstr(err, ":1: not an OFF file"));
+    ck_assert_int_eq(mesh_load_ply(last_path, &m, err, sizeof err), -1);
+    ck_assert_ptr_nonnull(strstr(err, ":1: not a PLY file"));
 }
 END_TEST
 
@@ -644,6 +1274,22 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, off_many_triangles);
     tcase_add_test(tc, tri_basic);
     tcase_add_test(tc, tri_bad_lines);
+    tcase_add_test(tc, ply_ascii_and_binary_agree);
+    tcase_add_test(tc, ply_extra_properties_and_elements);
+    tcase_add_test(tc, ply_index_list_types);
+    tcase_add_test(tc, ply_integer_and_double_coordinates);
+    tcase_add_test(tc, ply_crlf_header);
+    tcase_add_test(tc, ply_faces_before_vertices);
+    tcase_add_test(tc, ply_no_faces);
+    tcase_add_test(tc, ply_bad_magic);
+    tcase_add_test(tc, ply_bad_header);
+    tcase_add_test(tc, ply_bad_elements);
+    tcase_add_test(tc, ply_bad_header_end);
+    tcase_add_test(tc, ply_bad_ascii_body);
+    tcase_add_test(tc, ply_bad_binary_body);
+    tcase_add_test(tc, ply_binary_message);
+    tcase_add_test(tc, ply_many_triangles);
+    tcase_add_test(tc, ply_huge_counts);
     tcase_add_test(tc, binary_files);
     tcase_add_test(tc, missing_and_unreadable);
     tcase_add_test(tc, dispatch_by_extension);
