@@ -245,7 +245,7 @@ static int load_as(const char *src, const char *format, char *err, size_t errlen
  * bad_* must be refused and any other must load. Returns how many there were. */
 static int load_dir(const char *dir, int seeds)
 {
-    static const char *formats[] = { "obj", "off", "tri", "scene" };
+    static const char *formats[] = { "obj", "off", "tri", "scene", "ply" };
     int n = 0;
     for (size_t f = 0; f < sizeof formats / sizeof *formats; f++) {
         char path[1024];

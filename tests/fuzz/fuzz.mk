@@ -5,14 +5,14 @@
 # the seeds in tests/fuzz/corpus/FORMAT/ (what it learns goes to build/fuzz/corpus/,
 # a crashing input to build/fuzz/artifacts/). Copy a crashing input into
 # tests/fuzz/regressions/FORMAT/ and test_stiff loads it on every `make test`.
-#   make fuzz                         all four, 1M runs each
+#   make fuzz                         all five, 1M runs each
 #   make fuzz FUZZ_FORMATS=obj FUZZ_RUNS=10000
-FUZZ_FORMATS ?= obj off tri scene
+FUZZ_FORMATS ?= obj off tri scene ply
 FUZZ_RUNS    ?= 1000000
 FUZZ_CC      ?= clang
 FUZZ_CFLAGS  := -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_SRC     := common/mesh.c common/mesh_load.c common/scene.c common/gen.c
-fuzz_id       = $(if $(filter obj,$(1)),0,$(if $(filter off,$(1)),1,$(if $(filter tri,$(1)),2,3)))
+fuzz_id       = $(if $(filter obj,$(1)),0,$(if $(filter off,$(1)),1,$(if $(filter tri,$(1)),2,$(if $(filter ply,$(1)),4,3))))
 
 .PHONY: fuzz fuzz-deps
 # Debian's clang, and libclang-rt-dev for libFuzzer's runtime (only recommended by clang).

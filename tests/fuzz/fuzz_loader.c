@@ -1,7 +1,7 @@
 /* fuzz_loader.c - a libFuzzer harness for the mesh and scene loaders (issue 6).
  *
  * Built once per format by `make fuzz` (tests/fuzz/fuzz.mk) with FUZZ_FORMAT one of
- * 0 = OBJ, 1 = OFF, 2 = .tri, 3 = .scene, and -fsanitize=fuzzer,address,undefined.
+ * 0 = OBJ, 1 = OFF, 2 = .tri, 3 = .scene, 4 = PLY, and -fsanitize=fuzzer,address,undefined.
  * Each input is written to a file of this process's own in a RAM-backed folder and
  * loaded through the public entry point, as a user's file would be: mesh_load (which
  * picks the loader by the extension) or scene_load. What must hold for every input:
@@ -28,7 +28,7 @@
 #define FUZZ_FORMAT 0
 #endif
 
-static const char *const EXT[4] = { "obj", "off", "tri", "scene" };
+static const char *const EXT[5] = { "obj", "off", "tri", "scene", "ply" };
 static char path[256];
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);
