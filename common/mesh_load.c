@@ -9,8 +9,8 @@
  *
  * Decisions worth knowing:
  *  - '#' starts a comment anywhere on a line in OBJ, OFF and .tri (not in PLY).
- *    Lines end in LF, CRLF or a lone CR; a run of CRs, with or without an LF after
- *    it, is one line end.
+ *    Lines end in LF, CRLF or a lone CR; CRs before an LF belong to its line end
+ *    ("\r\r\n" is one).
  *  - Numbers are read with strtod in the C locale (a program that calls setlocale
  *    with a comma-decimal locale would break every text mesh format anyway).
  *  - Coordinates must be finite floats: NaN, inf and overflow such as 1e99 are
@@ -154,12 +154,14 @@ static char *check_text(reader *r, char *from, long line)
 {
     for (char *c = from; c < r->end; c++) {
         if (*c == '\r') {
-            /* A run of CRs is one line end, with or without an LF after it. A CR not
-             * followed by LF ends a line (classic Mac OS files: read as one line, such
-             * a file would lose everything after its first statement), and "\r\r\n"
-             * (CRLF through a transfer that added a CR) is one line end, not two. */
-            while (c[1] == '\r') c++;          /* *r->end is the terminating NUL */
-            if (c[1] != '\n') *c = '\n';
+            /* CRs before an LF are blanks of that line end: "\r\r\n" (CRLF through a
+             * transfer that added a CR) is one line end, not two. Any other CR ends a
+             * line of its own (classic Mac OS files: read as one line, such a file
+             * would lose everything after its first statement). */
+            char *e = c;
+            while (e[1] == '\r') e++;          /* *r->end is the terminating NUL */
+            if (e[1] == '\n') c = e;
+            else *c = '\n';
         }
         unsigned char u = (unsigned char)*c;
         if (u == '\n') line++;

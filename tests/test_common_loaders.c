@@ -259,13 +259,14 @@ START_TEST(cr_only_line_ends)
 }
 END_TEST
 
-/* A run of CRs is one line end, with an LF after it ("\r\r\n", CRLF through a
- * transfer that added a CR) or without: error lines count it once. */
+/* CRs before an LF are one line end with it ("\r\r\n", CRLF through a transfer
+ * that added a CR): error lines count it once. CRs without an LF after them are a
+ * line end each (a classic Mac OS file's blank lines). */
 START_TEST(cr_runs_are_one_line_end)
 {
     fail_text("crcrlf.obj", "v 0 0 0\r\r\nv 1 0 0\r\r\nv 0 1 0\r\r\nf 1 2 7\r\r\n", ":4:", "out of range");
-    fail_text("crcr.obj", "v 0 0 0\r\rv 1 0 0\r\r\rv 0 1 0\r\rf 1 2 7\r\r", ":4:", "out of range");
-    fail_text("crcr.off", "OFF\r\r\n3 1 0\r\r0 0 0\r\r\n1 0 0\r\n0 1 0\r\r\r\n3 0 1 x\r\r\n", ":6:", "bad vertex index 'x'");
+    fail_text("crcr.obj", "v 0 0 0\r\rv 1 0 0\r\r\rv 0 1 0\r\rf 1 2 7\r\r", ":8:", "out of range");
+    fail_text("crcr.off", "OFF\r\r\n3 1 0\r\r0 0 0\r\r\n1 0 0\r\n0 1 0\r\r\r\n3 0 1 x\r\r\n", ":7:", "bad vertex index 'x'");
     mesh m = load_ok("crcr.tri", "0 0 0 1 0 0 0 1 0\r\r\n0 0 1 1 0 1 0 1 1\r\r", 2);
     mesh_free(&m);
 }
