@@ -131,19 +131,26 @@ int brute_judge(const mesh *m, const double o[3], const double d[3], const hit *
      * that as lying on the triangle, and may answer t = 0, a miss). */
     int ref_clear = ref.prim != NO_HIT && wr >= JUDGE_GRAZE &&
                     !(plane_double(&m->tris[ref.prim], o, d, 0.0, &t, &off) > 0 && off <= JUDGE_GRAZE);
+    /* A t below half the smallest subnormal rounds to 0, which no float test accepts. */
+    if (ref.prim != NO_HIT && (float)ref.t == 0.0f) ref_clear = 0;
     if (h->prim == NO_HIT) return ref.prim == NO_HIT ? JUDGE_RIGHT : ref_clear ? JUDGE_WRONG : JUDGE_GRAZING;
     if (h->prim >= m->count || !(h->t > 0.0f && h->t <= FLT_MAX)) return JUDGE_WRONG;   /* NaN, behind, inf */
     int plane = plane_double(&m->tris[h->prim], o, d, h->t, &t, &off);
     if (plane < 0) return JUDGE_WRONG;
     if (plane == 0) return JUDGE_GRAZING;                               /* the ray in the plane */
-    if (fabs(t - h->t) > 1e-5 * fabs(t) && off > JUDGE_GRAZE) return JUDGE_WRONG;
+    /* A float t is off by up to an ulp of its own: for a subnormal t (a scene near
+     * 2^-140) that is far more than the scene's float units. */
+    double t_len = ((double)nextafterf(h->t, INFINITY) - h->t) * sqrt(dot_d(d, d));   /* an ulp of t, along d */
+    if (fabs(t - h->t) > 1e-5 * fabs(t) && off > JUDGE_GRAZE + t_len / float_unit(&m->tris[h->prim], o))
+        return JUDGE_WRONG;
     double w = edge_margin(&m->tris[h->prim], o, d);
     if (w < -JUDGE_GRAZE) return JUDGE_WRONG;
     /* A clear hit on another triangle in front, unless it is in front by no more
      * than float precision (two triangles that cross there). */
     if (ref.prim != NO_HIT && ref.prim != h->prim && tr < h->t * (1.0 - 1e-5)) {
         double tr2, off_ref;
-        int near_plane = plane_double(&m->tris[ref.prim], o, d, h->t, &tr2, &off_ref) > 0 && off_ref <= JUDGE_GRAZE;
+        int near_plane = plane_double(&m->tris[ref.prim], o, d, h->t, &tr2, &off_ref) > 0 &&
+                         off_ref <= JUDGE_GRAZE + t_len / float_unit(&m->tris[ref.prim], o);
         return ref_clear && !near_plane ? JUDGE_WRONG : JUDGE_GRAZING;
     }
     int other_tri = ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr;

@@ -798,6 +798,25 @@ START_TEST(test_judge_verdicts)
 }
 END_TEST
 
+/* A subnormal t has few digits: the nearest float to the true t is right, and a
+ * true t that rounds to 0 cannot be answered in float (a miss is then grazing). */
+START_TEST(test_judge_subnormal_t)
+{
+    const float e = 0x1p-140f;
+    tri t = mk_tri(v3(-e, -e, e), v3(e, -e, e), v3(0, e, e));
+    mesh m = { &t, NULL, 1 };   /* brute_judge and the brute forces read only tris */
+    for (int test = 0; test < 2; test++) {
+        ray r = ray_make(v3(0, 0, 0), v3(0, 0, 3));
+        hit h = hit_none(INFINITY);
+        brute_intersect(&m, &r, TESTS[test], &h);
+        ck_assert_msg(h.prim == 0 && h.t == 0x1.56p-142f, "%s: prim %u t %a", tri_test_name(TESTS[test]), h.prim, h.t);
+        ck_assert_int_eq(judge_ray(&m, v3(0, 0, 0), v3(0, 0, 3), h), JUDGE_RIGHT);
+    }
+    ck_assert_int_eq(judge_ray(&m, v3(0, 0, 0), v3(0, 0, 0x1p20f), hit_none(INFINITY)), JUDGE_GRAZING);
+    ck_assert_int_eq(judge_ray(&m, v3(0, 0, 0), v3(0, 0, 3), hit_none(INFINITY)), JUDGE_WRONG);
+}
+END_TEST
+
 TCase *tcase_intersect(void)
 {
     TCase *tc = tcase_create("intersect");
@@ -826,5 +845,6 @@ TCase *tcase_intersect(void)
     tcase_add_test(tc, test_slab_grazing_edge);
     tcase_add_test(tc, test_slab_contains_hit);
     tcase_add_loop_test(tc, test_judge_verdicts, 0, (int)COUNT(JUDGE_CONFIGS));
+    tcase_add_test(tc, test_judge_subnormal_t);
     return tc;
 }
