@@ -235,7 +235,7 @@ static inline pair_ray pair_ray_make(const ray *r)
 }
 /* scaled: the ray's slab scale rs is not all 1 (ray.h); a constant at each call, so
  * the usual rays pay nothing for it. */
-static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tmax, float d[2], int scaled)
+static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float limit, float d[2], int scaled)
 {
     __m128 a0 = _mm_loadu_ps(pair[0].bmin), a1 = _mm_loadu_ps(pair[0].bmax);
     __m128 b0 = _mm_loadu_ps(pair[1].bmin), b1 = _mm_loadu_ps(pair[1].bmax);
@@ -261,7 +261,7 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tma
     __m128 t0 = _mm_max_ps(nlo, _mm_set1_ps(RAY_TMIN));
     t0 = _mm_max_ps(_mm_movehl_ps(nlo, nlo), t0);
     t0 = _mm_max_ps(nhi, t0);
-    __m128 t1 = _mm_min_ps(flo, _mm_set1_ps(tmax * SLAB_TMAX_PAD));
+    __m128 t1 = _mm_min_ps(flo, _mm_set1_ps(limit));
     t1 = _mm_min_ps(_mm_movehl_ps(flo, flo), t1);
     t1 = _mm_min_ps(fhi, t1);
     __m128 in = _mm_cmple_ps(t0, t1);
@@ -272,18 +272,18 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tma
 #else
 typedef const ray *pair_ray;
 static inline pair_ray pair_ray_make(const ray *r) { return r; }
-static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float tmax, float d[2], int scaled)
+static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float limit, float d[2], int scaled)
 {
     (void)scaled;
-    d[0] = ray_box_entry(*r, pair[0].bmin, pair[0].bmax, tmax);
-    d[1] = ray_box_entry(*r, pair[1].bmin, pair[1].bmax, tmax);
+    d[0] = ray_box_entry_to(*r, pair[0].bmin, pair[0].bmax, limit);
+    d[1] = ray_box_entry_to(*r, pair[1].bmin, pair[1].bmax, limit);
 }
 #endif
 
 void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float d[2])
 {
     pair_ray p = pair_ray_make(r);
-    pair_entry(&p, pair, tmax, d, r->scaled);
+    pair_entry(&p, pair, slab_limit(tmax), d, r->scaled);
 }
 
 /* Inlined into traverse_plain and traverse_scaled, so that `scaled` is a constant
@@ -304,17 +304,17 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
     }
     const bvh_node *nodes = b->nodes;
     const pair_ray pr = pair_ray_make(r);
-    float tmax = h->t;          /* h->t, kept in a register; reread after each leaf */
+    float limit = slab_limit(h->t);   /* from h->t, kept in a register; renewed after each leaf */
     uint32_t sp = 0;
     int found = 0;
     uint64_t visited = 1;
     const bvh_node *n = &nodes[0];
     /* The empty mesh's root has the empty box, which every ray misses. */
-    if (ray_box_entry(r, n->bmin, n->bmax, tmax) == INFINITY) goto done;
+    if (ray_box_entry_to(r, n->bmin, n->bmax, limit) == INFINITY) goto done;
     for (;;) {
         if (n->tri_count > 0) {
             found |= visit_leaf(b, m, n, r, test, h, stats);
-            tmax = h->t;
+            limit = slab_limit(h->t);
             if (any && found) break;
         } else {
             /* Visit the nearer child first; the farther one waits on the stack. Both
@@ -324,7 +324,7 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
             PREFETCH(&nodes[nodes[left].left_first]);
             PREFETCH(&nodes[nodes[left + 1].left_first]);
             float d[2];
-            pair_entry(&pr, &nodes[left], tmax, d, scaled);
+            pair_entry(&pr, &nodes[left], limit, d, scaled);
             float d1 = d[0], d2 = d[1];
             visited += 2;
             uint32_t c1 = left, c2 = left + 1;
@@ -343,7 +343,7 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
         for (;;) {
             if (sp == 0) goto done;
             sp--;
-            if (stack[sp].entry <= tmax * SLAB_TMAX_PAD) break;
+            if (stack[sp].entry <= limit) break;
         }
         n = &nodes[stack[sp].node];
     }

@@ -111,8 +111,7 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
  * overflow above 1e12 (measured: misses from 1e-17 down and from 1e15 up). Where
  * det is outside [MT_DET_MIN, FLT_MAX] the test runs in double (moller_double);
  * from MT_DET_MIN up, the numerators' rounding near 0 (at worst 2^-149) is 2^-49 of
- * det or less, as good as float gets. ts only says "behind the origin": 0 or NaN
- * (under- or overflow) leaves that to finish_hit's t, formed in double. */
+ * det or less, as good as float gets. */
 #define MT_DET_MIN 0x1p-100f
 
 static void sub_d(double out[3], vec3 a, vec3 b)
@@ -142,7 +141,7 @@ static int moller_double(const ray *r, const tri *tr, uint32_t prim, hit *h)
     cross_d(q, s, e1);
     double v = dot_d(d, q) / det;
     if (!(v >= 0.0 && u + v <= 1.0)) return 0;
-    if (dot_d(e2, q) / det < 0.0) return 0;
+    if (dot_d(e2, q) / det < 0.0) return 0;   /* behind the origin (in double: no over- or underflow) */
     return finish_hit(r, tr, prim, h, (float)u, (float)v);
 }
 
@@ -159,21 +158,27 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
      * per test would cost more than the rest. */
     vec3 s = v3_sub(r->o, tr->v0);
     float us = sign * v3_dot(s, p);
-    if (!(us >= 0.0f && us <= adet)) return 0;
+    /* An origin far from a large triangle overflows s x p or s x e1 although det
+     * does not: inf or NaN decides nothing, so those go to double too. */
+    if (!(us >= 0.0f && us <= adet)) return isfinite(us) ? 0 : moller_double(r, tr, prim, h);
     vec3 q = v3_cross(s, e1);
     float vs = sign * v3_dot(r->d, q);
-    if (!(vs >= 0.0f && us + vs <= adet)) return 0;
-    float ts = sign * v3_dot(e2, q);
-    if (ts < 0.0f) return 0;                  /* behind the origin */
+    if (!(vs >= 0.0f && us + vs <= adet)) return isfinite(vs) ? 0 : moller_double(r, tr, prim, h);
+    /* No test of t's sign here: in float it cancels away on slivers and on origins
+     * near the plane, and over- or underflows with the cube of the size (each of
+     * these measured missing hits in front of the origin). finish_hit forms t in
+     * double and refuses t <= 0. */
     float inv = 1.0f / adet;
     return finish_hit(r, tr, prim, h, us * inv, vs * inv);
 }
 
 /* The watertight decision in double, from given sheared coordinates (x, y per
  * vertex) and depths. Products of floats are exact in double, so an edge function
- * that was 0 in float gets its true sign, and nothing overflows at 1e38. */
-static int watertight_double(const ray *r, const tri *tr, uint32_t prim, hit *h,
-                             const double xy[6], const double z[3])
+ * that was 0 in float gets its true sign, and nothing overflows at 1e38. So the
+ * scaled distance is formed without over- or underflow, and its sign rejects a hit
+ * behind the origin here (in float it may not; see below). */
+static int watertight_double(const ray *r, const tri *tr, uint32_t prim, hit *h, const double xy[6],
+                             const double z[3])
 {
     double u = xy[4] * xy[3] - xy[5] * xy[2];
     double v = xy[0] * xy[5] - xy[1] * xy[4];
@@ -234,11 +239,10 @@ int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
         return watertight_double(r, tr, prim, h, xy, z);
     }
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return 0;
-    /* Scaled distance: reject hits behind the origin before finishing. Its products
-     * grow with the cube of the triangle's size: 0 or NaN (under- or overflow, or a
-     * triangle through the origin) is left to finish_hit's t in double. */
-    float t_scaled = r->sz * (u * az + v * bz + w * cz);
-    if (det < 0.0f ? t_scaled > 0.0f : t_scaled < 0.0f) return 0;
+    /* No test of the sign of the scaled distance u*az + v*bz + w*cz here: in float it
+     * cancels away on slivers and on origins near the plane, and over- or underflows
+     * with the cube of the size (each of these measured missing hits in front of the
+     * origin). finish_hit forms t in double and refuses t <= 0. */
     float inv = 1.0f / det;
     /* u weights v0, v weights v1, w weights v2; report v1's and v2's weights as
      * Moller-Trumbore does. */

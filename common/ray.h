@@ -68,14 +68,20 @@ const char *tri_test_name(tri_test test);
  * lower index that should win the tie) could be culled. 2^-16 is far above those
  * ulps and costs nothing measurable in nodes visited. */
 #define SLAB_TMAX_PAD (1.0f + 0x1p-16f)
+/* A relative margin rounds away for a subnormal t (a scene near 2^-140): a box
+ * holding a tie at t, entered an ulp of 2^-149 later, was culled. 2^-140 added
+ * covers that, and below t = 2^-115 only, so it changes nothing else. */
+#define SLAB_TMAX_TINY 0x1p-140f
+/* The end of the interval the slab test accepts, for the closest hit so far at tmax. */
+static inline float slab_limit(float tmax) { return tmax * SLAB_TMAX_PAD + SLAB_TMAX_TINY; }
 
 /* Robust slab test (Ize, JCGT 2013). Returns the entry distance, or +inf on a miss
- * of [RAY_TMIN, tmax * SLAB_TMAX_PAD]. Zero direction components give +-inf
+ * of [RAY_TMIN, slab_limit(tmax)] (ray_box_entry_to: of [RAY_TMIN, limit]). Zero direction components give +-inf
  * reciprocals; an origin on a slab plane then gives 0*inf = NaN, which the
  * comparisons drop. */
-static inline float ray_box_entry(const ray *r, const float bmin[3], const float bmax[3], float tmax)
+static inline float ray_box_entry_to(const ray *r, const float bmin[3], const float bmax[3], float limit)
 {
-    float t0 = RAY_TMIN, t1 = tmax * SLAB_TMAX_PAD;
+    float t0 = RAY_TMIN, t1 = limit;
     float tn, tf;
     /* (x * 1 is x, bit for bit, so rs costs nothing in what unscaled rays get.) */
     tn = ((r->sign[0] ? bmax[0] : bmin[0]) - r->o.x) * r->rs.x * r->rd.x;
@@ -88,6 +94,10 @@ static inline float ray_box_entry(const ray *r, const float bmin[3], const float
     tf = ((r->sign[2] ? bmin[2] : bmax[2]) - r->o.z) * r->rs.z * r->rd.z * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
     return t0 <= t1 ? t0 : INFINITY;
+}
+static inline float ray_box_entry(const ray *r, const float bmin[3], const float bmax[3], float tmax)
+{
+    return ray_box_entry_to(r, bmin, bmax, slab_limit(tmax));
 }
 
 #endif

@@ -441,6 +441,96 @@ START_TEST(test_known_bug)
 }
 END_TEST
 
+/* Hits that both triangle tests missed, found by a randomized search with
+ * brute_judge (a sliver or an origin near the plane, where the float sign of t
+ * cancels away; products of 2^44 and of 2^60 x 2^70 that overflow in float while
+ * det does not), fixed in ray.c (t's sign is left to finish_hit's double t; an
+ * overflow goes to double). Each is a clear hit: both tests and the BVH must find it,
+ * judged RIGHT against the double reference. */
+static const known_bug missed_hits[] = {
+    { "a sliver seen from 29 float units off its plane (scale 1)", TRI_WATERTIGHT,
+      { 0x1.ac7f3ap-1f, -0x1.2f2ddep-1f, -0x1.fd5688p-4f, -0x1.db46f8p-2f, -0x1.997c08p-1f, 0x1.3e0cf2p-3f,
+        0x1.9814fcp-1f, -0x1.326fa8p-1f, -0x1.da3a7cp-4f },
+      { 0x1.485054p-2f, -0x1.595cdcp-1f, -0x1.b66376p-7f }, { 0x1.b7c3e4p-1f, -0x1.c10f18p+0f, 0x1.b8c1ecp-2f } },
+    { "a sliver seen from just off its plane, an axis ray (scale 1)", TRI_MOLLER,
+      { 0x1.17158ap-2f, 0x1.29847cp-3f, -0x1.7953cp-1f, -0x1.b253aap-2f, -0x1.a75946p-3f, -0x1.cef68p-1f,
+        0x1.6c2ceap-4f, 0x1.ae6a6p-5f, -0x1.8fe24ep-1f },
+      { 0x1.d67af8p-5f, 0x1.2be35ap-5f, -0x1.93c3b6p-1f }, { 0, -1, -0.0f } },
+    { "the scaled distance overflows (coordinates 2^44, an axis ray)", TRI_WATERTIGHT,
+      { -0x1.94ddb2p+40f, 0x1.2e6dfap+44f, 0x1.a71114p+44f, -0x1.df7316p+43f, -0x1.8728dap+44f, 0x1.8224d6p+44f,
+        0x1.5f2006p+42f, -0x1.f5486p+43f, 0x1.a7c09ep+44f },
+      { -0x1.306c3p+42f, -0x1.3c3238p+42f, 0x1.99d8fep+44f }, { 0, -0.0f, 1 } },
+    { "s x e1 overflows though det does not (a triangle 2^61 across, 2^70 away)", TRI_MOLLER,
+      { -0x1p60f, -0x1p60f, 0, 0x1p60f, -0x1p60f, 0, 0, 0x1p60f, 0 }, { 0, 0, 0x1p70f }, { 0, 0, -1 } },
+};
+
+START_TEST(test_missed_hit)
+{
+    const known_bug *k = &missed_hits[_i];
+    stiff_input in;
+    memset(&in, 0, sizeof in);
+    ck_assert_int_eq(mesh_alloc(&in.m, 1), 0);
+    tri t = { v3(k->tri[0], k->tri[1], k->tri[2]), v3(k->tri[3], k->tri[4], k->tri[5]), v3(k->tri[6], k->tri[7], k->tri[8]) };
+    in.m.tris[0] = t;
+    mesh_update_centroids(&in.m);
+    vec3 o = v3(k->o[0], k->o[1], k->o[2]), d = v3(k->d[0], k->d[1], k->d[2]);
+    const double od[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    hit_d ref = brute_intersect_double(&in.m, od, dd, INFINITY);
+    ck_assert_msg(ref.prim == 0, "%s: the double reference misses", k->what);
+    ray r = ray_make(o, d);
+    bvh b;
+    char msg[512];
+    ck_assert_msg(stiff_build_checked(&in, stiff_best_builder(), &b, msg, sizeof msg) == 0, "%s", msg);
+    for (int test = 0; test < 2; test++) {
+        hit h = hit_none(INFINITY), hb = hit_none(INFINITY);
+        tri_intersect((tri_test)test, &r, &t, 0, &h);
+        bvh_intersect(&b, &in.m, &r, (tri_test)test, &hb, NULL);
+        ck_assert_msg(brute_judge(&in.m, od, dd, &h, ref) == JUDGE_RIGHT, "%s, %s: prim %u t %a, the reference at %a",
+                      k->what, tri_test_name((tri_test)test), h.prim, (double)h.t, ref.t);
+        ck_assert_msg(hb.prim == h.prim && hb.t == h.t, "%s, %s: the BVH hits %u at %a", k->what,
+                      tri_test_name((tri_test)test), hb.prim, (double)hb.t);
+    }
+    bvh_free(&b);
+    stiff_input_free(&in);
+}
+END_TEST
+
+/* Two triangles an ulp apart at x = 2^-121, hit at t = 2^-141, a subnormal: the
+ * closest hit is a tie in float, which the lower index wins, and the farther
+ * triangle's box is entered an ulp of 2^-149 after t. A relative margin on t rounded
+ * away there, and every tree that put the two in different leaves answered the
+ * other triangle (ray.h, SLAB_TMAX_TINY). */
+START_TEST(test_subnormal_tie)
+{
+    stiff_input in;
+    memset(&in, 0, sizeof in);
+    ck_assert_int_eq(mesh_alloc(&in.m, 2), 0);
+    const float x[2] = { 0x1.e27268p-121f, 0x1.e27266p-121f };
+    for (int i = 0; i < 2; i++) {
+        tri t = { v3(x[i], -1, -1), v3(x[i], 1, -1), v3(x[i], -1, 1) };
+        in.m.tris[i] = t;
+    }
+    mesh_update_centroids(&in.m);
+    ray r = ray_make(v3(0, 0, 0), v3(0x1.76d46cp+20f, 0, 0));
+    for (int test = 0; test < 2; test++) {
+        hit hb = hit_none(INFINITY);
+        brute_intersect(&in.m, &r, (tri_test)test, &hb);
+        ck_assert_msg(hb.prim == 0, "%s: brute force hits %u at %a", tri_test_name((tri_test)test), hb.prim, hb.t);
+        for (const stiff_builder *B = stiff_builders; B->name; B++) {
+            bvh b;
+            char msg[512];
+            ck_assert_msg(stiff_build_checked(&in, B, &b, msg, sizeof msg) == 0, "%s", msg);
+            hit h = hit_none(INFINITY);
+            bvh_intersect(&b, &in.m, &r, (tri_test)test, &h, NULL);
+            bvh_free(&b);
+            ck_assert_msg(h.prim == hb.prim && h.t == hb.t, "%s, %s: the BVH hits %u at %a, brute force %u at %a", B->name,
+                          tri_test_name((tri_test)test), h.prim, h.t, hb.prim, hb.t);
+        }
+    }
+    stiff_input_free(&in);
+}
+END_TEST
+
 /* Once a bug of lesson 04 (lessons/04_binning/binning.h, half_area), now a
  * regression test: the extents were subtracted in float, so a box wider than FLT_MAX
  * (coordinates of both signs beyond 1.7e38; the loaders accept them) had an infinite
@@ -492,6 +582,8 @@ int main(void)
     suite_add_tcase(s, tl);
     TCase *tk = tcase_create("known_bugs");
     tcase_add_loop_test(tk, test_known_bug, 0, (int)(sizeof known_bugs / sizeof *known_bugs));
+    tcase_add_loop_test(tk, test_missed_hit, 0, (int)(sizeof missed_hits / sizeof *missed_hits));
+    tcase_add_test(tk, test_subnormal_tie);
     tcase_add_test(tk, test_binned_area_of_huge_box);
     suite_add_tcase(s, tk);
     TCase *tf = tcase_create("fuzz_regressions");
