@@ -160,8 +160,12 @@ static char *check_text(reader *r, char *from, long line)
              * would lose everything after its first statement). */
             char *e = c;
             while (e[1] == '\r') e++;          /* *r->end is the terminating NUL */
-            if (e[1] == '\n') c = e;
-            else *c = '\n';
+            if (e[1] == '\n') {
+                c = e;
+            } else {                            /* the whole run at once: linear time */
+                for (; c < e; c++) *c = '\n', line++;
+                *c = '\n';
+            }
         }
         unsigned char u = (unsigned char)*c;
         if (u == '\n') line++;

@@ -269,6 +269,17 @@ START_TEST(cr_runs_are_one_line_end)
     fail_text("crcr.off", "OFF\r\r\n3 1 0\r\r0 0 0\r\r\n1 0 0\r\n0 1 0\r\r\r\n3 0 1 x\r\r\n", ":7:", "bad vertex index 'x'");
     mesh m = load_ok("crcr.tri", "0 0 0 1 0 0 0 1 0\r\r\n0 0 1 1 0 1 0 1 1\r\r", 2);
     mesh_free(&m);
+    /* A million CRs in a row: read in linear time (each CR once scanned the rest of
+     * its run: 5e11 steps here), and still a line end each. */
+    const size_t run = 1000000;
+    const char *head = "v 0 0 0", *tail = "v 1 0 0\nv 0 1 0\nf 1 2 7\n";
+    char *big = malloc(strlen(head) + run + strlen(tail) + 1);
+    ck_assert_ptr_nonnull(big);
+    strcpy(big, head);
+    memset(big + strlen(head), '\r', run);
+    strcpy(big + strlen(head) + run, tail);
+    fail_text("crrun.obj", big, ":1000003:", "out of range");
+    free(big);
 }
 END_TEST
 
