@@ -153,6 +153,8 @@ int brute_judge(const mesh *m, const double o[3], const double d[3], const hit *
                          off_ref <= JUDGE_GRAZE + t_len / float_unit(&m->tris[ref.prim], o);
         return ref_clear && !near_plane ? JUDGE_WRONG : JUDGE_GRAZING;
     }
-    int other_tri = ref.prim != NO_HIT && ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr;
+    /* A hit the reference does not have is at best grazing (the origin on the plane,
+     * or the reference's own rounding at an edge). */
+    int other_tri = ref.prim == NO_HIT || (ref.prim != h->prim && fabs(tr - h->t) > 1e-5 * tr);
     return !(w >= 0.0) || other_tri ? JUDGE_GRAZING : JUDGE_RIGHT;
 }

@@ -17,9 +17,9 @@ hit_d brute_intersect_double(const mesh *m, const double o[3], const double d[3]
 
 /* A float answer against the double-precision closest hit `ref` of the same ray:
  *  - JUDGE_WRONG: a hit at a distance that is not a positive finite number, on a
- *    triangle without area, on a point off its triangle or off its plane by more
- *    than JUDGE_GRAZE float units, a miss of a clear hit, or a hit behind a clear
- *    hit on another triangle;
+ *    triangle without area, on a point off its triangle by more than JUDGE_GRAZE
+ *    float units or off its plane by more than that (plus an ulp of t) and 1e-5 of
+ *    t, a miss of a clear hit, or a hit behind a clear hit on another triangle;
  *  - JUDGE_GRAZING: unlike the reference, but only where a float test may go either
  *    way: within JUDGE_GRAZE units of an edge, a ray in the triangle's plane, or
  *    an origin that close to the plane; a reference hit beyond FLT_MAX is none;

@@ -774,6 +774,13 @@ START_TEST(test_judge_verdicts)
     ck_assert_int_eq(judge_ray(&m, o, up, mk_hit(t0, 4)), JUDGE_WRONG);
     /* A ray that misses everything, answered with a miss: right. */
     ck_assert_int_eq(judge_ray(&m, o, v3(0, 0, -1), hit_none(INFINITY)), JUDGE_RIGHT);
+    /* An origin an ulp below triangle 0's plane (a unit or two): a miss is grazing;
+     * 256 ulps below, a clear hit, and a miss is wrong. */
+    vec3 near = v3(c.x, c.y, nextafterf(c.z + t0, -INFINITY));
+    ck_assert_int_eq(judge_ray(&m, near, up, hit_none(INFINITY)), JUDGE_GRAZING);
+    vec3 below = near;
+    for (int i = 0; i < 255; i++) below.z = nextafterf(below.z, -INFINITY);
+    ck_assert_int_eq(judge_ray(&m, below, up, hit_none(INFINITY)), JUDGE_WRONG);
     /* A ray in triangle 0's plane: either answer is grazing. */
     vec3 in_plane = v3_add(c, v3(-5.0f * s, 0, t0));
     ck_assert_int_eq(judge_ray(&m, in_plane, v3(1, 0, 0), mk_hit(4.0f * s, 0)), JUDGE_GRAZING);
