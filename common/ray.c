@@ -58,9 +58,12 @@ static inline int take_hit(hit *h, float t, float u, float v, uint32_t prim)
 
 /* Both tests decide inside/outside their own way, then finish here, on the rare path
  * of a ray that passed the edge tests:
- *  - The normal is formed in double. The differences of floats and their products are
- *    then exact, so n == 0 exactly when the triangle has no area: a point, a segment,
- *    or collinear vertices are never hit, whatever the shear or det rounded to.
+ *  - The normal is formed in double, so a triangle without area (a point, a segment,
+ *    collinear vertices) gives n == 0 and is not hit, whatever the shear or det
+ *    rounded to. That is exact as long as the products of the vertices' differences
+ *    fit in double (differences of at most 26 significant bits, e.g. vertices within a
+ *    factor 2 of each other on each axis); collinear vertices of widely different
+ *    magnitudes may keep a tiny n and a plane of their own.
  *  - t is the distance to the triangle's plane, in double. Interpolating the vertex
  *    depths in float (as the watertight test's T/det does) loses digits when the
  *    origin is near a large triangle: 2e-5 relative error was measured, enough for a
@@ -110,8 +113,9 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
  * triangle's size: in float they underflow for triangles below about 1e-15 across and
  * overflow above 1e12 (measured: misses from 1e-17 down and from 1e15 up). Where
  * det is outside [MT_DET_MIN, FLT_MAX] the test runs in double (moller_double);
- * from MT_DET_MIN up, the numerators' rounding near 0 (at worst 2^-149) is 2^-49 of
- * det or less, as good as float gets. */
+ * from MT_DET_MIN up, the numerators' final rounding near 0 (at worst 2^-149) is
+ * 2^-49 of det or less. (On slivers p or q may still be subnormal while det is not:
+ * Moller-Trumbore is not made exact there.) */
 #define MT_DET_MIN 0x1p-100f
 
 static void sub_d(double out[3], vec3 a, vec3 b)
@@ -159,7 +163,8 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
     vec3 s = v3_sub(r->o, tr->v0);
     float us = sign * v3_dot(s, p);
     /* An origin far from a large triangle overflows s x p or s x e1 although det
-     * does not: inf or NaN decides nothing, so those go to double too. */
+     * does not (in s . p or in q = s x e1): inf or NaN decides nothing, so those go
+     * to double too. */
     if (!(us >= 0.0f && us <= adet)) return isfinite(us) ? 0 : moller_double(r, tr, prim, h);
     vec3 q = v3_cross(s, e1);
     float vs = sign * v3_dot(r->d, q);
@@ -174,9 +179,12 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
 
 /* The watertight decision in double, from given sheared coordinates (x, y per
  * vertex) and depths. Products of floats are exact in double, so an edge function
- * that was 0 in float gets its true sign, and nothing overflows at 1e38. So the
- * scaled distance is formed without over- or underflow, and its sign rejects a hit
- * behind the origin here (in float it may not; see below). */
+ * that was 0 in float gets its true sign, and nothing overflows at 1e38. The scaled
+ * distance is formed without over- or underflow here, and its sign still rejects a
+ * hit behind the origin, unlike the float path's (see below): cancellation is rarer
+ * by 2^29 in double, and on the stiff case "centroid overflows" (an origin at
+ * FLT_MAX) this test is what keeps brute force and traversal agreeing, where
+ * finish_hit's margin would accept a point outside the box. */
 static int watertight_double(const ray *r, const tri *tr, uint32_t prim, hit *h, const double xy[6],
                              const double z[3])
 {
@@ -213,8 +221,9 @@ int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
     float det = u + v + w;
     /* An exact 0 may be a rounding accident on an edge, and an overflow (coordinates
      * near 1e38) gives inf or NaN: decide those in double. So is a det below
-     * WT_DET_MIN (triangles below about 1e-15 across): the edge functions are then in
-     * or near the subnormals, where float keeps few digits. The rare path. */
+     * WT_DET_MIN (triangles below about 1e-15 across): the edge functions' signs are
+     * still right there, but their digits, and so the barycentrics, are not (they are
+     * in or near the subnormals). The rare path. */
     if (u == 0.0f || v == 0.0f || w == 0.0f || !(fabsf(det) <= FLT_MAX && fabsf(det) >= WT_DET_MIN)) {
         /* The float shear, so that both triangles of an edge see the same coordinates
          * (Woop et al.'s fallback), except at a vertex where it cannot be trusted:
@@ -222,7 +231,9 @@ int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
          * the shear's products fall into the subnormals and lose their digits
          * (triangles 2^-147 across were hit 1e6 float units off their edges). There
          * it is redone in double from the vertex. The choice is the vertex's own, so
-         * two triangles that share it still agree. */
+         * two triangles that share it agree when both come here; one that stays on
+         * the float path keeps the float shear (an origin within 2^-100 of a vertex
+         * but not on it, in a triangle of normal size: contrived). */
         double xy[6] = { ax, ay, bx, by, cx, cy }, z[3] = { az, bz, cz };
         const float *rel[3] = { a, b, c };
         const vec3 *vert[3] = { &tr->v0, &tr->v1, &tr->v2 };

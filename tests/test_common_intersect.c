@@ -9,9 +9,6 @@
 #include "common/rng.h"
 #include "common/scene.h"
 
-#ifndef SLAB_TMAX_PAD
-#define SLAB_TMAX_PAD 1.0f   /* a ray.h without the tmax margin: then entry <= t exactly */
-#endif
 #define COUNT(a) (sizeof (a) / sizeof (a)[0])
 
 static const tri_test TESTS[2] = { TRI_MOLLER, TRI_WATERTIGHT };
@@ -456,7 +453,7 @@ START_TEST(test_slab_basic)
 }
 END_TEST
 
-/* The interval end is tmax widened by SLAB_TMAX_PAD (ray.h): a box entered just
+/* The interval end is tmax widened to slab_limit(tmax) (ray.h): a box entered just
  * beyond tmax, within that margin, is still visited; one clearly beyond is not. */
 START_TEST(test_slab_tmax)
 {
@@ -465,7 +462,7 @@ START_TEST(test_slab_tmax)
     ck_assert(entry(o, d, B0, B1, 0.999f) == INFINITY);
     ck_assert(entry(o, d, B0, B1, 0.0f) == INFINITY);
     float below = nextafterf(1.0f, 0.0f);
-    ck_assert((entry(o, d, B0, B1, below) == INFINITY) == (below * SLAB_TMAX_PAD < 1.0f));
+    ck_assert((entry(o, d, B0, B1, below) == INFINITY) == (slab_limit(below) < 1.0f));
     ck_assert(entry(o, d, B0, B1, 1.0f) == 1.0f);   /* entered at tmax */
     ck_assert(entry(o, d, B0, B1, 1.5f) == 1.0f);
     /* Found by test_slab_contains_hit: a triangle on the face z = lo = hi of a flat box,
@@ -607,7 +604,7 @@ START_TEST(test_slab_exact_touch)
         if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
         ray r = ray_make(v3(o[0], o[1], o[2]), v3(d[0], d[1], d[2]));
         float e = ray_box_entry(&r, lo, hi, INFINITY);
-        ck_assert_msg(e <= 1.0f * SLAB_TMAX_PAD, "case %d: entry %a", i, e);
+        ck_assert_msg(e <= slab_limit(1.0f), "case %d: entry %a", i, e);
         ck_assert_msg(ray_box_entry(&r, lo, hi, 1.0f) == e, "case %d: missed with tmax = 1", i);
     }
 }
@@ -656,7 +653,7 @@ END_TEST
 
 /* A triangle inside a box (often on a face, an edge or a corner of it) that the
  * watertight test hits at t: the box test with tmax = t must not cull the box, and
- * its entry must pass the traversal's pop test entry <= t * SLAB_TMAX_PAD. */
+ * its entry must pass the traversal's pop test entry <= slab_limit(t). */
 START_TEST(test_slab_contains_hit)
 {
     rng g = rng_seed(4242);
@@ -699,7 +696,7 @@ START_TEST(test_slab_contains_hit)
         hits++;
         float e0 = ray_box_entry(&r, lo, hi, INFINITY), e = ray_box_entry(&r, lo, hi, h.t);
         if ((double)e0 / h.t > worst) worst = (double)e0 / h.t;
-        ck_assert_msg(e0 != INFINITY && e != INFINITY && e <= h.t * SLAB_TMAX_PAD,
+        ck_assert_msg(e0 != INFINITY && e != INFINITY && e <= slab_limit(h.t),
                       "case %d: hit at t=%a but box entry %a (tmax = t)\n box [%a %a %a]-[%a %a %a]\n"
                       " o (%a %a %a) d (%a %a %a)\n tri (%a %a %a) (%a %a %a) (%a %a %a)",
                       i, h.t, e, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], o.x, o.y, o.z, d.x, d.y, d.z,
