@@ -3,7 +3,9 @@
  * Loaders read Wavefront OBJ, OFF, PLY (ASCII or binary) and the plain .tri format
  * (nine floats per line: the three vertices of one triangle). They either load the
  * whole file or refuse it with a message "FILE:LINE: reason" (in a binary PLY body,
- * "FILE: ELEMENT N of COUNT (byte B): reason"); a half-loaded mesh is never returned. */
+ * which has no lines, the element instead: "FILE: ELEMENT N of COUNT (byte B):
+ * reason", "FILE: file ends inside ELEMENT N of COUNT (byte B)", or the number of
+ * bytes left over after the last element); a half-loaded mesh is never returned. */
 #ifndef PBVH_MESH_H
 #define PBVH_MESH_H
 
