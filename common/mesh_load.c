@@ -29,8 +29,9 @@
  *  - PLY (ascii, binary_little_endian, binary_big_endian 1.0): the header's lines end
  *    in LF or CRLF, and a binary body starts right after end_header's. The vertex
  *    element needs scalar x, y, z (any type); the face element a list named
- *    vertex_indices or vertex_index of an integer type; every other property and
- *    element is skipped, and elements may come in any order (indices are checked
+ *    vertex_indices or vertex_index of an integer type, and so does a tristrips
+ *    element (triangle strips, -1 a restart); every other property and element is
+ *    skipped, and elements may come in any order (indices are checked
  *    against the header's vertex count, which a body that reads to its end has).
  *    A file without a vertex element is refused; one without faces is an empty mesh.
  *    An ASCII body has one element per line (blank lines tolerated). Anything after
@@ -511,7 +512,7 @@ typedef struct {
                                  * the index list three indices (a face needs them) */
     size_t values;              /* the same in ASCII values */
     int lists;                  /* has a list: its size varies (else size is exact) */
-    char kind;                  /* 'v' the vertices, 'f' the faces, 0 skipped */
+    char kind;                  /* 'v' the vertices, 'f' the faces, 't' triangle strips, 0 skipped */
     unsigned char roles;        /* bit r: a property with role r was declared */
 } ply_elem;
 
@@ -526,8 +527,10 @@ typedef struct {
     const ply_elem *at;
     unsigned long long no;
     size_t start;
-    /* the face being read: its first and previous index */
+    /* the face being read: its first and previous index; the strip being read: its
+     * last two indices, and how many it has had since it began or restarted */
     uint32_t first, prev;
+    unsigned long long strip_len;
 } ply;
 
 /* Is this machine little endian? Asked at run time: C99 has no way to say it. */
@@ -603,8 +606,8 @@ static int ply_end_element(ply *p)
     if (e->kind == 'v')
         for (int k = PLY_X; k <= PLY_Z; k++)
             if (!(e->roles & 1u << k)) return fail(r, "the vertex element has no property '%c'", "xyz"[k - PLY_X]);
-    if (e->kind == 'f' && !(e->roles & 1u << PLY_INDICES))
-        return fail(r, "the face element has no vertex_indices (or vertex_index) list");
+    if (e->kind && e->kind != 'v' && !(e->roles & 1u << PLY_INDICES))
+        return fail(r, "the %s element has no vertex_indices (or vertex_index) list", e->name);
     r->line = here;
     return 0;
 }
@@ -620,7 +623,8 @@ static int ply_element(ply *p, char *s)
     if (*skip_blank(s)) return fail(r, "unexpected '%.*s' after the element count", tok_len(skip_blank(s)), skip_blank(s));
     if (n < 0) return fail(r, "negative count %lld of element '%.40s'", n, name);
     if (n > (long long)UINT32_MAX) return fail(r, "count %lld of element '%.40s' is too large", n, name);
-    char kind = strcmp(name, "vertex") == 0 ? 'v' : strcmp(name, "face") == 0 ? 'f' : 0;
+    char kind = strcmp(name, "vertex") == 0 ? 'v' : strcmp(name, "face") == 0 ? 'f'
+              : strcmp(name, "tristrips") == 0 ? 't' : 0;
     for (size_t i = 0; kind && i < p->elems.n; i++)
         if (((const ply_elem *)p->elems.data)[i].kind == kind) return fail(r, "a second %s element", name);
     /* Every face makes a triangle at least. */
@@ -658,7 +662,8 @@ static int ply_property(ply *p, char *s)
     if (e->kind == 'v' && name[0] >= 'x' && name[0] <= 'z' && !name[1]) {
         role = PLY_X + (name[0] - 'x');
         if (count) return fail(r, "vertex property '%s' is a list, not a number", name);
-    } else if (e->kind == 'f' && (strcmp(name, "vertex_indices") == 0 || strcmp(name, "vertex_index") == 0)) {
+    } else if ((e->kind == 'f' || e->kind == 't') &&
+               (strcmp(name, "vertex_indices") == 0 || strcmp(name, "vertex_index") == 0)) {
         role = PLY_INDICES;
         if (!count) return fail(r, "face property '%s' is a number, not a list of indices", name);
         if (!ply_is_int(type)) return fail(r, "vertex indices of type '%s', not an integer type", word);
@@ -715,12 +720,37 @@ static int ply_header(ply *p)
     }
 }
 
-/* One face's list of n indices is about to be read. */
+/* One face's (or strip's) list of n indices is about to be read. */
 static int ply_face_start(ply *p, long long n)
 {
+    if (p->at->kind == 't') { p->strip_len = 0; return 0; }
     if (n < 3) return ply_fail(p, "face with %lld vertices (need at least 3)", n);
     if ((unsigned long long)p->w->faces.n + (unsigned long long)(n - 2) > MESH_MAX_TRIS)
         return ply_fail(p, "more than %u triangles", (unsigned)MESH_MAX_TRIS);
+    return 0;
+}
+
+/* The next index of a triangle strip (element tristrips, as older scanners wrote
+ * them): -1 restarts the strip, and every index after the first two makes a triangle
+ * with the two before it, every second one in the other winding. Triangles with a
+ * repeated index, which strips use to join, have no area and are left out. */
+static int ply_strip_index(ply *p, long long i)
+{
+    if (i == -1) { p->strip_len = 0; return 0; }
+    if (i < 0) return ply_fail(p, "vertex index %lld is negative (only -1, a restart, is allowed)", i);
+    if ((unsigned long long)i >= p->nv)
+        return ply_fail(p, "vertex index %lld is out of range (%llu vertices)", i, p->nv);
+    uint32_t a = p->first, b = p->prev, c = (uint32_t)i;   /* the two before, and this one */
+    if (p->strip_len >= 2 && a != b && b != c && a != c) {
+        if (p->w->faces.n >= MESH_MAX_TRIS) return ply_fail(p, "more than %u triangles", (unsigned)MESH_MAX_TRIS);
+        itri *t = array_push(p->r, &p->w->faces);
+        if (!t) return -1;
+        int odd = (p->strip_len - 2) % 2 != 0;
+        t->v[0] = odd ? b : a; t->v[1] = odd ? a : b; t->v[2] = c;
+    }
+    p->first = b;
+    p->prev = c;
+    p->strip_len++;
     return 0;
 }
 
@@ -729,6 +759,7 @@ static int ply_face_start(ply *p, long long n)
  * OBJ and OFF: (first, previous, this one). */
 static int ply_face_index(ply *p, long long i, long long k)
 {
+    if (p->at->kind == 't') return ply_strip_index(p, i);
     if (i < 0) return ply_fail(p, "vertex index %lld is negative", i);
     if ((unsigned long long)i >= p->nv)
         return ply_fail(p, "vertex index %lld is out of range (%llu vertices)", i, p->nv);

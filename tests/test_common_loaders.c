@@ -821,6 +821,47 @@ START_TEST(ply_crlf_header)
 END_TEST
 
 /* Elements in any order: faces before the vertices they use. */
+/* Triangle strips (element tristrips): -1 restarts a strip, every second triangle
+ * turns the other way, and the repeated indices that join two strips make no
+ * triangle. A 3 x 2 grid of vertices, as two strips with a restart and as one joined
+ * strip, gives the four triangles of the OFF. */
+#define GRID_OFF "OFF\n6 4 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n" \
+                 "3 0 3 1\n3 1 3 4\n3 1 4 2\n3 2 4 5\n"
+START_TEST(ply_tristrips)
+{
+    static plyfile f;
+    static const int restart[] = { 9, 0, 3, 1, 4, -1, 1, 4, 2, 5 }, joined[] = { 10, 0, 3, 1, 4, 4, 1, 1, 4, 2, 5 };
+    static const int *const strips[2] = { restart, joined };
+    static const double grid[6][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 2, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 }, { 2, 1, 0 } };
+    mesh ref = load_ok("grid.off", GRID_OFF, 4);
+    for (int j = 0; j < 2; j++)
+        for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
+            ply_start(&f, *fmt, "element vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
+                                "element tristrips 1\nproperty list int int vertex_indices\n");
+            for (int i = 0; i < 6; i++) {
+                for (int k = 0; k < 3; k++) put_val(&f, "float", grid[i][k]);
+                put_end(&f);
+            }
+            for (int k = 0; k <= strips[j][0]; k++) put_val(&f, "int", strips[j][k]);
+            put_end(&f);
+            mesh m = ply_ok("strips.ply", &f, 4);
+            ck_assert_msg(memcmp(m.tris, ref.tris, 4 * sizeof *ref.tris) == 0, "%s, strip %d: unlike the OFF's triangles",
+                          ply_format_name(*fmt), j);
+            mesh_free(&m);
+        }
+    mesh_free(&ref);
+    fail_text("badstrip.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+              "property float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n"
+              "0 0 0\n1 0 0\n0 1 0\n4 0 1 2 -2\n", ":13:", "only -1, a restart");
+    fail_text("nostrip.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+              "property float z\nelement tristrips 1\nproperty int vertex_indices\nend_header\n", ":8:",
+              "a number, not a list");
+    fail_text("nolist.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+              "property float z\nelement tristrips 0\nproperty int other\nend_header\n", ":7:",
+              "the tristrips element has no vertex_indices");
+}
+END_TEST
+
 START_TEST(ply_faces_before_vertices)
 {
     static plyfile f;
@@ -1293,6 +1334,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, ply_crlf_header);
     tcase_add_test(tc, ply_faces_before_vertices);
     tcase_add_test(tc, ply_no_faces);
+    tcase_add_test(tc, ply_tristrips);
     tcase_add_test(tc, ply_bad_magic);
     tcase_add_test(tc, ply_bad_header);
     tcase_add_test(tc, ply_bad_elements);
