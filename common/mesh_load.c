@@ -11,7 +11,7 @@
  *  - '#' starts a comment anywhere on a line in OBJ, OFF and .tri (not in PLY).
  *    Lines end in LF, CRLF or a lone CR; CRs before an LF belong to its line end
  *    ("\r\r\n" is one).
- *  - Numbers are read with strtod in the C locale (a program that calls setlocale
+ *  - Numbers are read with strtof (and strtoll) in the C locale (a program that calls setlocale
  *    with a comma-decimal locale would break every text mesh format anyway).
  *  - Coordinates must be finite floats: NaN, inf and overflow such as 1e99 are
  *    refused; underflow to a denormal or zero is accepted.
@@ -213,17 +213,30 @@ static char *next_content(reader *r)
 
 /* Parse one coordinate at *p and advance past it. It must be a whole token and a
  * finite float; strtod's ERANGE overflow gives HUGE_VAL, caught by the same test. */
+/* strtof rounds the decimal to float once (strtod then a cast would round twice,
+ * off by an ulp next to a midpoint), and gives inf past the float range: so the
+ * 9-digit 3.40282347e+38, which rounds to FLT_MAX, is accepted, and 1e39 is not. */
 static int parse_float(reader *r, char **p, float *out, const char *what)
 {
     char *s = skip_blank(*p), *end;
     if (!*s) return fail(r, "missing %s", what);
-    double d = strtod(s, &end);
+    float f = strtof(s, &end);
     if (end == s || (*end && !is_blank((unsigned char)*end)))
         return fail(r, "bad %s '%.*s'", what, tok_len(s), s);
-    if (!(fabs(d) <= FLT_MAX))   /* also true for NaN; checked before converting */
-        return fail(r, "%s '%.*s' is not a finite float", what, tok_len(s), s);
-    *out = (float)d;
+    if (!isfinite(f)) return fail(r, "%s '%.*s' is not a finite float", what, tok_len(s), s);
+    *out = f;
     *p = end;
+    return 0;
+}
+
+/* A double as the float it rounds to, or -1 when that is not finite (NaN, or at
+ * least FLT_MAX + half its ulp). Values between FLT_MAX and that round to FLT_MAX;
+ * they are set so rather than converted, being outside the range C defines the
+ * conversion for. */
+static int double_to_float(double d, float *out)
+{
+    if (!(fabs(d) < (double)FLT_MAX + 0x1p103)) return -1;
+    *out = fabs(d) <= FLT_MAX ? (float)d : d < 0 ? -FLT_MAX : FLT_MAX;
     return 0;
 }
 
@@ -531,6 +544,7 @@ typedef struct {
      * last two indices, and how many it has had since it began or restarted */
     uint32_t first, prev;
     unsigned long long strip_len;
+    long long restart;          /* the strip's restart index in its type: -1, or all ones unsigned */
 } ply;
 
 /* Is this machine little endian? Asked at run time: C99 has no way to say it. */
@@ -720,10 +734,15 @@ static int ply_header(ply *p)
     }
 }
 
-/* One face's (or strip's) list of n indices is about to be read. */
-static int ply_face_start(ply *p, long long n)
+/* One face's (or strip's) list of n indices of the given type is about to be read. */
+static int ply_face_start(ply *p, long long n, int type)
 {
-    if (p->at->kind == 't') { p->strip_len = 0; return 0; }
+    if (p->at->kind == 't') {
+        p->strip_len = 0;
+        /* -1 in an unsigned type is its largest value (an ASCII body may write either). */
+        p->restart = PLY_TYPE[type].lo < 0 ? -1 : PLY_TYPE[type].hi;
+        return 0;
+    }
     if (n < 3) return ply_fail(p, "face with %lld vertices (need at least 3)", n);
     if ((unsigned long long)p->w->faces.n + (unsigned long long)(n - 2) > MESH_MAX_TRIS)
         return ply_fail(p, "more than %u triangles", (unsigned)MESH_MAX_TRIS);
@@ -731,12 +750,13 @@ static int ply_face_start(ply *p, long long n)
 }
 
 /* The next index of a triangle strip (element tristrips, as older scanners wrote
- * them): -1 restarts the strip, and every index after the first two makes a triangle
- * with the two before it, every second one in the other winding. Triangles with a
- * repeated index, which strips use to join, have no area and are left out. */
+ * them): -1 restarts the strip (in an unsigned type, its largest value), and every
+ * index after the first two makes a triangle with the two before it, every second
+ * one in the other winding. Triangles with a repeated index, which strips use to
+ * join, have no area and are left out. */
 static int ply_strip_index(ply *p, long long i)
 {
-    if (i == -1) { p->strip_len = 0; return 0; }
+    if (i == -1 || i == p->restart) { p->strip_len = 0; return 0; }
     if (i < 0) return ply_fail(p, "vertex index %lld is negative (only -1, a restart, is allowed)", i);
     if ((unsigned long long)i >= p->nv)
         return ply_fail(p, "vertex index %lld is out of range (%llu vertices)", i, p->nv);
@@ -804,7 +824,7 @@ static int ply_ascii_element(ply *p, const ply_elem *e, vec3 *v)
         if (n < 0) return fail(r, "negative list count %lld", n);
         if (n > PLY_TYPE[q->count_type].hi)
             return fail(r, "list count %lld does not fit its type '%s'", n, PLY_TYPE[q->count_type].name);
-        if (q->role == PLY_INDICES && ply_face_start(p, n)) return -1;
+        if (q->role == PLY_INDICES && ply_face_start(p, n, q->type)) return -1;
         for (long long k = 0; k < n; k++) {
             if (q->role == PLY_SKIP) { if (skip_number(r, &s, q->name)) return -1; continue; }
             long long i;
@@ -863,9 +883,8 @@ static int ply_binary_element(ply *p, const ply_elem *e, vec3 *v)
             if (ply_need(p, size)) return -1;
             if (q->role != PLY_SKIP) {
                 double d = ply_get_real(r->next, q->type, p->swap);
-                if (!(fabs(d) <= FLT_MAX))   /* also true for NaN; checked before converting */
+                if (double_to_float(d, q->role == PLY_X ? &v->x : q->role == PLY_Y ? &v->y : &v->z))
                     return ply_fail(p, "coordinate %g is not a finite float", d);
-                *(q->role == PLY_X ? &v->x : q->role == PLY_Y ? &v->y : &v->z) = (float)d;
             }
             r->next += size;
             continue;
@@ -877,7 +896,7 @@ static int ply_binary_element(ply *p, const ply_elem *e, vec3 *v)
         if (n < 0) return ply_fail(p, "negative list count %lld", n);
         if (ply_need(p, (unsigned long long)n * size)) return -1;   /* n < 2^32: no overflow */
         if (q->role == PLY_SKIP) { r->next += (size_t)n * size; continue; }
-        if (ply_face_start(p, n)) return -1;
+        if (ply_face_start(p, n, q->type)) return -1;
         for (long long k = 0; k < n; k++, r->next += size)
             if (ply_face_index(p, ply_get_int(r->next, q->type, p->swap), k)) return -1;
     }

@@ -213,6 +213,23 @@ START_TEST(obj_bad_coordinates)
     fail_text("missing.obj", "v 1 2 3\n\nv 1 2\n", ":3:", "missing coordinate");
     fail_text("trailing.obj", "v 1.0abc 2 3\n", ":1:", "bad coordinate '1.0abc'");
     fail_text("comma.obj", "v 1,5 2 3\n", ":1:", "bad coordinate");
+    /* Past FLT_MAX + half its ulp a number rounds to inf: refused. */
+    fail_text("justover.obj", "v 0 0 0\nv 3.4028236e+38 0 0\n", ":2:", "not a finite");
+}
+END_TEST
+
+/* A decimal is rounded to float once: FLT_MAX written with 9 digits
+ * (3.40282347e+38, a little above it) is FLT_MAX, and a long decimal next to a
+ * midpoint between two floats rounds as strtof does (strtod and a cast gave the
+ * float above). */
+START_TEST(text_rounding)
+{
+    mesh m = load_ok("fltmax.tri", "3.40282347e+38 0 0 -3.4028235e+38 0 0 0 1 0\n", 1);
+    ck_assert(m.tris[0].v0.x == FLT_MAX && m.tris[0].v1.x == -FLT_MAX);
+    mesh_free(&m);
+    m = load_ok("midpoint.tri", "1.000000178813934326171874 0 0 1 0 0 0 1 0\n", 1);
+    ck_assert_msg(m.tris[0].v0.x == nextafterf(1.0f, 2.0f), "got %a", m.tris[0].v0.x);
+    mesh_free(&m);
 }
 END_TEST
 
@@ -849,6 +866,18 @@ START_TEST(ply_tristrips)
                           ply_format_name(*fmt), j);
             mesh_free(&m);
         }
+    /* In an unsigned index type the restart is its largest value (binary) or -1. */
+    for (const char *fmt = "lb"; *fmt; fmt++) {
+        ply_start(&f, *fmt, "element vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
+                            "element tristrips 1\nproperty list uchar uint vertex_indices\n");
+        for (int i = 0; i < 6; i++)
+            for (int k = 0; k < 3; k++) put_val(&f, "float", grid[i][k]);
+        put_val(&f, "uchar", 9);
+        for (int k = 1; k <= 9; k++) put_val(&f, "uint", restart[k] < 0 ? 4294967295.0 : restart[k]);
+        mesh m = ply_ok("ustrip.ply", &f, 4);
+        ck_assert_msg(memcmp(m.tris, ref.tris, 4 * sizeof *ref.tris) == 0, "%s: uint restart", ply_format_name(*fmt));
+        mesh_free(&m);
+    }
     mesh_free(&ref);
     fail_text("badstrip.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
               "property float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n"
@@ -1090,9 +1119,18 @@ START_TEST(ply_bad_binary_body)
         put_val(&f, "char", -3);
         ply_fails("negcount.ply", &f, ":", "face 1 of 1 (byte");
         ply_fails("negcount.ply", &f, ":", "negative list count -3");
+        /* a double just above FLT_MAX rounds to it */
+        ply_start(&f, *fmt, "element vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                            "element face 1\nproperty list uchar int vertex_indices\n");
+        const double near_max[9] = { 3.4028235e38, 0, 0, -3.4028235e38, 0, 0, 0, 1, 0 };
+        for (int i = 0; i < 9; i++) put_val(&f, "double", near_max[i]);
+        put_val(&f, "uchar", 3); put_val(&f, "int", 0); put_val(&f, "int", 1); put_val(&f, "int", 2);
+        mesh m = ply_ok("fltmaxdouble.ply", &f, 1);
+        ck_assert(m.tris[0].v0.x == FLT_MAX && m.tris[0].v1.x == -FLT_MAX);
+        mesh_free(&m);
         /* doubles beyond float's range */
-        const double big[] = { 1e300, 3.5e38, -1e39 };
-        for (int b = 0; b < 3; b++) {
+        const double big[] = { 1e300, 3.5e38, -1e39, 3.4028236e38 };
+        for (int b = 0; b < 4; b++) {
             ply_start(&f, *fmt, "element vertex 2\nproperty double x\nproperty double y\nproperty double z\n");
             put_val(&f, "double", 0); put_val(&f, "double", 0); put_val(&f, "double", 0);
             put_val(&f, "double", 1); put_val(&f, "double", big[b]); put_val(&f, "double", 0);
@@ -1304,6 +1342,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, obj_long_lines);
     tcase_add_test(tc, obj_underflow_accepted);
     tcase_add_test(tc, obj_bad_coordinates);
+    tcase_add_test(tc, text_rounding);
     tcase_add_test(tc, obj_bad_indices);
     tcase_add_test(tc, obj_short_faces);
     tcase_add_test(tc, obj_crlf_error_lines);
