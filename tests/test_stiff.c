@@ -394,6 +394,18 @@ static const known_bug known_bugs[] = {
       { 0x1.29f22cp+121f, -0x1.16956p+125f, -0x1.33029cp+124f }, { 0x1.5dbb8p+117f, 0x1.3e12ep+122f, 0x1.694bd4p+122f } },
 };
 
+/* A known bug's one-triangle mesh, its triangle, and its ray. */
+static void known_bug_input(const known_bug *k, stiff_input *in, tri *t, vec3 *o, vec3 *d)
+{
+    memset(in, 0, sizeof *in);
+    ck_assert_int_eq(mesh_alloc(&in->m, 1), 0);
+    tri q = { v3(k->tri[0], k->tri[1], k->tri[2]), v3(k->tri[3], k->tri[4], k->tri[5]), v3(k->tri[6], k->tri[7], k->tri[8]) };
+    *t = in->m.tris[0] = q;
+    mesh_update_centroids(&in->m);
+    *o = v3(k->o[0], k->o[1], k->o[2]);
+    *d = v3(k->d[0], k->d[1], k->d[2]);
+}
+
 /* What should hold for every hit of every test: finite barycentrics in [0, 1], a
  * point on the triangle (up to t's rounding), and the same answer through a BVH as
  * by brute force. */
@@ -401,12 +413,9 @@ START_TEST(test_known_bug)
 {
     const known_bug *k = &known_bugs[_i];
     stiff_input in;
-    memset(&in, 0, sizeof in);
-    ck_assert_int_eq(mesh_alloc(&in.m, 1), 0);
-    tri t = { v3(k->tri[0], k->tri[1], k->tri[2]), v3(k->tri[3], k->tri[4], k->tri[5]), v3(k->tri[6], k->tri[7], k->tri[8]) };
-    in.m.tris[0] = t;
-    mesh_update_centroids(&in.m);
-    vec3 o = v3(k->o[0], k->o[1], k->o[2]), d = v3(k->d[0], k->d[1], k->d[2]);
+    tri t;
+    vec3 o, d;
+    known_bug_input(k, &in, &t, &o, &d);
     ray r = ray_make(o, d);
     hit h = hit_none(INFINITY), hb = hit_none(INFINITY);
     tri_intersect(k->test, &r, &t, 0, &h);
@@ -468,12 +477,9 @@ START_TEST(test_missed_hit)
 {
     const known_bug *k = &missed_hits[_i];
     stiff_input in;
-    memset(&in, 0, sizeof in);
-    ck_assert_int_eq(mesh_alloc(&in.m, 1), 0);
-    tri t = { v3(k->tri[0], k->tri[1], k->tri[2]), v3(k->tri[3], k->tri[4], k->tri[5]), v3(k->tri[6], k->tri[7], k->tri[8]) };
-    in.m.tris[0] = t;
-    mesh_update_centroids(&in.m);
-    vec3 o = v3(k->o[0], k->o[1], k->o[2]), d = v3(k->d[0], k->d[1], k->d[2]);
+    tri t;
+    vec3 o, d;
+    known_bug_input(k, &in, &t, &o, &d);
     const double od[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
     hit_d ref = brute_intersect_double(&in.m, od, dd, INFINITY);
     ck_assert_msg(ref.prim == 0, "%s: the double reference misses", k->what);
