@@ -34,7 +34,8 @@
  *    skipped, and elements may come in any order (indices are checked
  *    against the header's vertex count, which a body that reads to its end has).
  *    A file without a vertex element is refused; one without faces is an empty mesh.
- *    An ASCII body has one element per line (blank lines tolerated). Anything after
+ *    An ASCII body has one element per line (blank lines tolerated), and a value of
+ *    an integer type must be an integer that fits it. Anything after
  *    the last element is an error, in binary too: it means the header is wrong.
  *    Errors in a binary body, which has no lines, name the element, its number and
  *    the byte where it starts ("FILE: face 17 of 200 (byte 1234): reason"). Binary
@@ -805,7 +806,27 @@ static int skip_number(reader *r, char **p, const char *prop)
     return 0;
 }
 
-/* One element of an ASCII body: one line (blank lines between them are tolerated). */
+/* An integer value of an ASCII body, which must fit its declared type; -1 too where
+ * it may restart a strip (restart). */
+static int ply_ascii_int(reader *r, char **s, const ply_prop *q, int type, const char *what, int restart,
+                         long long *out)
+{
+    char *at = skip_blank(*s), *end;
+    if (!*at) return fail(r, "missing %s of property '%.40s'", what, q->name);
+    errno = 0;
+    long long n = strtoll(at, &end, 10);
+    if (end == at || (*end && !is_blank((unsigned char)*end)))
+        return fail(r, "bad %s '%.*s' of property '%.40s'", what, tok_len(at), at, q->name);
+    if (errno == ERANGE || ((n < PLY_TYPE[type].lo || n > PLY_TYPE[type].hi) && !(restart && n == -1)))
+        return fail(r, "%s '%.*s' of property '%.40s' does not fit its type '%s'", what, tok_len(at), at, q->name,
+                    PLY_TYPE[type].name);
+    *out = n;
+    *s = end;
+    return 0;
+}
+
+/* One element of an ASCII body: one line (blank lines between them are tolerated).
+ * A value of an integer type must be an integer that fits it. */
 static int ply_ascii_element(ply *p, const ply_elem *e, vec3 *v)
 {
     reader *r = p->r;
@@ -814,9 +835,14 @@ static int ply_ascii_element(ply *p, const ply_elem *e, vec3 *v)
     const ply_prop *q = (const ply_prop *)p->props.data + e->first;
     for (size_t j = 0; j < e->nprops; j++, q++) {
         if (!q->count_type) {
-            if (q->role == PLY_SKIP) { if (skip_number(r, &s, q->name)) return -1; continue; }
-            float *c = q->role == PLY_X ? &v->x : q->role == PLY_Y ? &v->y : &v->z;
-            if (parse_float(r, &s, c, "coordinate")) return -1;
+            long long n;
+            float *c = q->role == PLY_X ? &v->x : q->role == PLY_Y ? &v->y : q->role == PLY_Z ? &v->z : NULL;
+            if (ply_is_int(q->type)) {
+                if (ply_ascii_int(r, &s, q, q->type, c ? "coordinate" : "value", 0, &n)) return -1;
+                if (c) *c = (float)n;
+            } else if (c ? parse_float(r, &s, c, "coordinate") : skip_number(r, &s, q->name)) {
+                return -1;
+            }
             continue;
         }
         long long n;
@@ -826,9 +852,11 @@ static int ply_ascii_element(ply *p, const ply_elem *e, vec3 *v)
             return fail(r, "list count %lld does not fit its type '%s'", n, PLY_TYPE[q->count_type].name);
         if (q->role == PLY_INDICES && ply_face_start(p, n, q->type)) return -1;
         for (long long k = 0; k < n; k++) {
-            if (q->role == PLY_SKIP) { if (skip_number(r, &s, q->name)) return -1; continue; }
             long long i;
-            if (parse_int(r, &s, &i, "vertex index", 0) || ply_face_index(p, i, k)) return -1;
+            if (q->role == PLY_SKIP && !ply_is_int(q->type)) { if (skip_number(r, &s, q->name)) return -1; continue; }
+            if (ply_ascii_int(r, &s, q, q->type, q->role == PLY_SKIP ? "value" : "vertex index", p->at->kind == 't', &i))
+                return -1;
+            if (q->role == PLY_INDICES && ply_face_index(p, i, k)) return -1;
         }
     }
     if (*(s = skip_blank(s))) return fail(r, "more values than the %.40s element has properties: '%.*s'",

@@ -866,14 +866,17 @@ START_TEST(ply_tristrips)
                           ply_format_name(*fmt), j);
             mesh_free(&m);
         }
-    /* In an unsigned index type the restart is its largest value (binary) or -1. */
-    for (const char *fmt = "lb"; *fmt; fmt++) {
+    /* In an unsigned index type the restart is its largest value (or, in ASCII, -1). */
+    for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
         ply_start(&f, *fmt, "element vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
                             "element tristrips 1\nproperty list uchar uint vertex_indices\n");
-        for (int i = 0; i < 6; i++)
+        for (int i = 0; i < 6; i++) {
             for (int k = 0; k < 3; k++) put_val(&f, "float", grid[i][k]);
+            put_end(&f);
+        }
         put_val(&f, "uchar", 9);
         for (int k = 1; k <= 9; k++) put_val(&f, "uint", restart[k] < 0 ? 4294967295.0 : restart[k]);
+        put_end(&f);
         mesh m = ply_ok("ustrip.ply", &f, 4);
         ck_assert_msg(memcmp(m.tris, ref.tris, 4 * sizeof *ref.tris) == 0, "%s: uint restart", ply_format_name(*fmt));
         mesh_free(&m);
@@ -1034,6 +1037,18 @@ START_TEST(ply_bad_ascii_body)
     fail_text("hash.ply", QT_ASCII("0 0 0 # origin\n"), ":10:", "more values than the vertex element");
     fail_text("hashline.ply", QT_ASCII("# vertices\n"), ":10:", "bad coordinate '#'");
     fail_text("nan.ply", QT_ASCII("0 0 0\n1 nan 0\n"), ":11:", "coordinate 'nan' is not a finite float");
+    /* An ASCII value of an integer type must be an integer that fits it. */
+    const char *int_x = "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\nproperty float y\n"
+                        "property float z\nproperty short w\nend_header\n";
+    char text[256];
+    snprintf(text, sizeof text, "%s%s", int_x, "-1.5 0 0 0\n");
+    fail_text("fracx.ply", text, ":9:", "bad coordinate '-1.5' of property 'x'");
+    snprintf(text, sizeof text, "%s%s", int_x, "256 0 0 0\n");
+    fail_text("bigx.ply", text, ":9:", "coordinate '256' of property 'x' does not fit its type 'uchar'");
+    snprintf(text, sizeof text, "%s%s", int_x, "255 0 0 40000\n");
+    fail_text("bigw.ply", text, ":9:", "value '40000' of property 'w' does not fit its type 'short'");
+    fail_text("uindex.ply", PLY_HEAD(QT_VERTEX "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+              QT_ASCII_VERTICES "3 0 1 -1\n"), ":15:", "vertex index '-1' of property 'vertex_indices' does not fit");
     fail_text("big.ply", QT_ASCII("0 0 0\n1 0 0\n0 0 1e99\n"), ":12:", "not a finite float");
     fail_text("abc.ply", QT_ASCII("0 0 abc\n"), ":10:", "bad coordinate 'abc'");
     fail_text("range.ply", QT_ASCII(QT_ASCII_VERTICES "3 0 1 2\n3 0 5 1\n"), ":16:",
