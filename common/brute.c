@@ -9,17 +9,11 @@ void brute_intersect(const mesh *m, const ray *r, tri_test test, hit *h)
     for (uint32_t i = 0; i < m->count; i++) tri_intersect(test, r, &m->tris[i], i, h);
 }
 
+/* a - b, a float vertex less a double point (an origin given in double). */
 static void sub_d(double out[3], vec3 a, const double b[3])
 {
     out[0] = (double)a.x - b[0]; out[1] = (double)a.y - b[1]; out[2] = (double)a.z - b[2];
 }
-static void cross_d(double out[3], const double a[3], const double b[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-static double dot_d(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 hit_d brute_intersect_double(const mesh *m, const double o[3], const double d[3], double tmax)
 {
@@ -28,19 +22,19 @@ hit_d brute_intersect_double(const mesh *m, const double o[3], const double d[3]
         const tri *t = &m->tris[i];
         double v0[3] = { t->v0.x, t->v0.y, t->v0.z };
         double e1[3], e2[3], s[3], p[3], q[3];
-        sub_d(e1, t->v1, v0);
-        sub_d(e2, t->v2, v0);
-        cross_d(p, d, e2);
-        double det = dot_d(e1, p);
+        d3_sub(e1, t->v1, t->v0);
+        d3_sub(e2, t->v2, t->v0);
+        d3_cross(p, d, e2);
+        double det = d3_dot(e1, p);
         if (det == 0.0) continue;
         double inv = 1.0 / det;
         s[0] = o[0] - v0[0]; s[1] = o[1] - v0[1]; s[2] = o[2] - v0[2];
-        double u = dot_d(s, p) * inv;
+        double u = d3_dot(s, p) * inv;
         if (!(u >= 0.0 && u <= 1.0)) continue;
-        cross_d(q, s, e1);
-        double v = dot_d(d, q) * inv;
+        d3_cross(q, s, e1);
+        double v = d3_dot(d, q) * inv;
         if (!(v >= 0.0 && u + v <= 1.0)) continue;
-        double tt = dot_d(e2, q) * inv;
+        double tt = d3_dot(e2, q) * inv;
         if (tt > 0.0 && (tt < best.t || (tt == best.t && i < best.prim))) { best.t = tt; best.prim = i; }
     }
     return best;
@@ -63,20 +57,20 @@ static double float_unit(const tri *tr, const double o[3])
 
 /* The ray against the triangle's plane: the distance *t, and how far the point at
  * distance t_at lies from the plane (*off, in float units). Returns 1; 0 when the ray
- * is parallel to the plane; -1 when the triangle has no area (differences and
- * products of floats are exact in double, so n == 0 means exactly that). */
+ * is parallel to the plane; -1 when the triangle has no area (n == 0 in double: exact
+ * while the vertices' differences multiply exactly, as finish_hit in ray.c says). */
 static int plane_double(const tri *tr, const double o[3], const double d[3], double t_at, double *t, double *off)
 {
     double v0[3] = { tr->v0.x, tr->v0.y, tr->v0.z }, e1[3], e2[3], n[3], w[3];
-    sub_d(e1, tr->v1, v0);
-    sub_d(e2, tr->v2, v0);
-    cross_d(n, e1, e2);
+    d3_sub(e1, tr->v1, tr->v0);
+    d3_sub(e2, tr->v2, tr->v0);
+    d3_cross(n, e1, e2);
     if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0) return -1;
-    double nd = dot_d(n, d);
+    double nd = d3_dot(n, d);
     if (nd == 0.0) return 0;
     w[0] = v0[0] - o[0]; w[1] = v0[1] - o[1]; w[2] = v0[2] - o[2];
-    *t = dot_d(n, w) / nd;
-    *off = fabs((t_at - *t) * nd) / sqrt(dot_d(n, n)) / float_unit(tr, o);
+    *t = d3_dot(n, w) / nd;
+    *off = fabs((t_at - *t) * nd) / sqrt(d3_dot(n, n)) / float_unit(tr, o);
     return 1;
 }
 
@@ -87,19 +81,19 @@ static int plane_double(const tri *tr, const double o[3], const double d[3], dou
 static double edge_margin(const tri *tr, const double o[3], const double d[3])
 {
     /* An orthonormal pair (x, y) perpendicular to d. */
-    double len = sqrt(dot_d(d, d)), z[3] = { d[0] / len, d[1] / len, d[2] / len };
+    double len = sqrt(d3_dot(d, d)), z[3] = { d[0] / len, d[1] / len, d[2] / len };
     double a[3] = { fabs(z[0]) < 0.6 ? 1.0 : 0.0, fabs(z[0]) < 0.6 ? 0.0 : 1.0, 0.0 }, x[3], y[3];
-    cross_d(x, a, z);
-    double xl = sqrt(dot_d(x, x));
+    d3_cross(x, a, z);
+    double xl = sqrt(d3_dot(x, x));
     for (int k = 0; k < 3; k++) x[k] /= xl;
-    cross_d(y, z, x);
+    d3_cross(y, z, x);
     const vec3 *v[3] = { &tr->v0, &tr->v1, &tr->v2 };
     double px[3], py[3];
     for (int i = 0; i < 3; i++) {
         double w[3];
         sub_d(w, *v[i], o);
-        px[i] = dot_d(w, x);
-        py[i] = dot_d(w, y);
+        px[i] = d3_dot(w, x);
+        py[i] = d3_dot(w, y);
     }
     double area = (px[1] - px[0]) * (py[2] - py[0]) - (py[1] - py[0]) * (px[2] - px[0]);
     if (!(area != 0.0)) return NAN;                 /* also a NaN area */
@@ -140,7 +134,7 @@ int brute_judge(const mesh *m, const double o[3], const double d[3], const hit *
     if (plane == 0) return JUDGE_GRAZING;                               /* the ray in the plane */
     /* A float t is off by up to an ulp of its own: for a subnormal t (a scene near
      * 2^-140) that is far more than the scene's float units. */
-    double t_len = ((double)nextafterf(h->t, INFINITY) - h->t) * sqrt(dot_d(d, d));   /* an ulp of t, along d */
+    double t_len = ((double)nextafterf(h->t, INFINITY) - h->t) * sqrt(d3_dot(d, d));   /* an ulp of t, along d */
     if (fabs(t - h->t) > 1e-5 * fabs(t) && off > JUDGE_GRAZE + t_len / float_unit(&m->tris[h->prim], o))
         return JUDGE_WRONG;
     double w = edge_margin(&m->tris[h->prim], o, d);

@@ -75,14 +75,15 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
     /* Barycentrics that overflowed or are NaN (det past float range in
      * Moller-Trumbore) mean the edge tests decided nothing: no hit. */
     if (!(isfinite(u) && isfinite(v))) return 0;
-    double e1[3] = { (double)tr->v1.x - tr->v0.x, (double)tr->v1.y - tr->v0.y, (double)tr->v1.z - tr->v0.z };
-    double e2[3] = { (double)tr->v2.x - tr->v0.x, (double)tr->v2.y - tr->v0.y, (double)tr->v2.z - tr->v0.z };
-    double n[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
+    double e1[3], e2[3], n[3], w[3], d[3] = { r->d.x, r->d.y, r->d.z };
+    d3_sub(e1, tr->v1, tr->v0);
+    d3_sub(e2, tr->v2, tr->v0);
+    d3_cross(n, e1, e2);
     if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0) return 0;
-    double nd = n[0] * r->d.x + n[1] * r->d.y + n[2] * r->d.z;
+    double nd = d3_dot(n, d);
     if (nd == 0.0) return 0;                    /* the ray lies in the plane */
-    double w[3] = { (double)tr->v0.x - r->o.x, (double)tr->v0.y - r->o.y, (double)tr->v0.z - r->o.z };
-    double t = (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]) / nd;
+    d3_sub(w, tr->v0, r->o);
+    double t = d3_dot(n, w) / nd;
     /* Accept-form tests; the range check first keeps the conversion to float defined.
      * Compare with h->t only after rounding: a t that rounds to h->t is that hit. */
     if (!(t > RAY_TMIN && t <= (double)FLT_MAX)) return 0;
@@ -118,34 +119,22 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
  * Moller-Trumbore is not made exact there.) */
 #define MT_DET_MIN 0x1p-100f
 
-static void sub_d(double out[3], vec3 a, vec3 b)
-{
-    out[0] = (double)a.x - b.x; out[1] = (double)a.y - b.y; out[2] = (double)a.z - b.z;
-}
-static void cross_d(double out[3], const double a[3], const double b[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-static double dot_d(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
 /* Moller-Trumbore in double: the rare path for extreme scales. */
 static int moller_double(const ray *r, const tri *tr, uint32_t prim, hit *h)
 {
     double e1[3], e2[3], s[3], p[3], q[3], d[3] = { r->d.x, r->d.y, r->d.z };
-    sub_d(e1, tr->v1, tr->v0);
-    sub_d(e2, tr->v2, tr->v0);
-    cross_d(p, d, e2);
-    double det = dot_d(e1, p);
+    d3_sub(e1, tr->v1, tr->v0);
+    d3_sub(e2, tr->v2, tr->v0);
+    d3_cross(p, d, e2);
+    double det = d3_dot(e1, p);
     if (det == 0.0) return 0;
-    sub_d(s, r->o, tr->v0);
-    double u = dot_d(s, p) / det;
+    d3_sub(s, r->o, tr->v0);
+    double u = d3_dot(s, p) / det;
     if (!(u >= 0.0 && u <= 1.0)) return 0;
-    cross_d(q, s, e1);
-    double v = dot_d(d, q) / det;
+    d3_cross(q, s, e1);
+    double v = d3_dot(d, q) / det;
     if (!(v >= 0.0 && u + v <= 1.0)) return 0;
-    if (dot_d(e2, q) / det < 0.0) return 0;   /* behind the origin (in double: no over- or underflow) */
+    if (d3_dot(e2, q) / det < 0.0) return 0;   /* behind the origin (in double: no over- or underflow) */
     return finish_hit(r, tr, prim, h, (float)u, (float)v);
 }
 

@@ -27,6 +27,20 @@ static inline double v3_length_d(vec3 a)
     double x = a.x, y = a.y, z = a.z;
     return sqrt(x * x + y * y + z * z);
 }
+/* Double 3-vectors, for the exact-ish paths (triangle tests at extreme scales, the
+ * double-precision reference): the difference of two floats is exact in double when
+ * their exponents are within 29 of each other. */
+static inline void d3_sub(double out[3], vec3 a, vec3 b)
+{
+    out[0] = (double)a.x - b.x; out[1] = (double)a.y - b.y; out[2] = (double)a.z - b.z;
+}
+static inline void d3_cross(double out[3], const double a[3], const double b[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+static inline double d3_dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static inline int v3_dot_in_range(float dd) { return dd >= FLT_MIN && dd <= FLT_MAX; }
 static inline float v3_length(vec3 a)
 {
