@@ -118,6 +118,9 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
  * 2^-49 of det or less. (On slivers p or q may still be subnormal while det is not:
  * Moller-Trumbore is not made exact there.) */
 #define MT_DET_MIN 0x1p-100f
+/* The relative error bound of Moller-Trumbore's float decisions: about 7 roundings
+ * of 2^-24 (see tri_intersect_moller), with a factor of 2 to spare. */
+#define MT_ERR 0x1p-20f
 
 /* Moller-Trumbore in double: the rare path for extreme scales. */
 static int moller_double(const ray *r, const tri *tr, uint32_t prim, hit *h)
@@ -158,6 +161,20 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
     vec3 q = v3_cross(s, e1);
     float vs = sign * v3_dot(r->d, q);
     if (!(vs >= 0.0f && us + vs <= adet)) return isfinite(vs) ? 0 : moller_double(r, tr, prim, h);
+    /* The ray passed all three edges in float. Near an edge a float barycentric can
+     * have the wrong sign: the bench measured a hit 8.4 float units outside its
+     * triangle, on a primary ray of the 1M random triangles. Each value's rounding
+     * error is at most a few 2^-24 of the same sum taken over absolute values
+     * (every difference, product and sum rounds once: about 7 roundings for us),
+     * so where a barycentric (us, vs, or the third, adet - us - vs) or det itself is
+     * within MT_ERR of that sum of 0, double precision decides. Only rays that
+     * passed the edges pay for the bounds, and few of them come within one. */
+    vec3 ad = v3_abs(r->d), ae1 = v3_abs(e1), ae2 = v3_abs(e2), as = v3_abs(s);
+    vec3 pa = v3(ad.y * ae2.z + ad.z * ae2.y, ad.z * ae2.x + ad.x * ae2.z, ad.x * ae2.y + ad.y * ae2.x);
+    vec3 qa = v3(as.y * ae1.z + as.z * ae1.y, as.z * ae1.x + as.x * ae1.z, as.x * ae1.y + as.y * ae1.x);
+    float eu = MT_ERR * v3_dot(as, pa), ev = MT_ERR * v3_dot(ad, qa), edet = MT_ERR * v3_dot(ae1, pa);
+    float ew = edet + eu + ev + MT_ERR * adet;
+    if (!(us > eu && vs > ev && adet - us - vs > ew && adet > edet)) return moller_double(r, tr, prim, h);
     /* No test of t's sign here: in float it cancels away on slivers and on origins
      * near the plane, and over- or underflows with the cube of the size (each of
      * these measured missing hits in front of the origin). finish_hit forms t in

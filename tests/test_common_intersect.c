@@ -32,6 +32,7 @@ static int shoot(tri_test test, vec3 o, vec3 d, const tri *t, hit *h)
     return tri_intersect(test, &r, t, 0, h);
 }
 
+static int judge_ray(const mesh *m, vec3 o, vec3 d, hit h);
 static int same_hit(hit a, hit b) { return memcmp(&a, &b, sizeof a) == 0; }
 
 /* Random values are drawn one per statement: the order of evaluation of function
@@ -263,6 +264,51 @@ START_TEST(test_tri_scale)
             snprintf(bad + strlen(bad), sizeof bad - strlen(bad), " %g (%s)", s, got ? "wrong t" : "missed");
     }
     ck_assert_msg(bad[0] == '\0', "%s fails at scales%s", tri_test_name(test), bad);
+}
+END_TEST
+
+/* Grazing rays (0.001 rad from the plane) from 1000 away, aimed 5 to 60 float units
+ * outside an edge of a random triangle about 1 across: a float test may accept a
+ * few of them, but never one that brute_judge calls wrong. Before Moller-Trumbore
+ * handed its near-edge decisions to double (ray.c, MT_ERR), it accepted 30 such
+ * hits of these 20,000 rays; the watertight test none. */
+START_TEST(test_tri_near_edge)
+{
+    tri_test test = TESTS[_i];
+    rng g = rng_seed(11);
+    int wrong = 0, rays = 0;
+    while (rays < 20000) {
+        vec3 c = rand_box(&g, -1, 1), a = rand_box(&g, -1, 1), b = rand_box(&g, -1, 1), e = rand_box(&g, -1, 1);
+        tri t = mk_tri(v3_add(c, a), v3_add(c, b), v3_add(c, e));
+        double e1[3], e2[3], n[3], out[3];
+        d3_sub(e1, t.v1, t.v0);
+        d3_sub(e2, t.v2, t.v0);
+        d3_cross(n, e1, e2);
+        double nl = sqrt(d3_dot(n, n)), l1 = sqrt(d3_dot(e1, e1));
+        if (nl < 1e-3) continue;
+        /* out: in the plane, across the edge v0 v1, away from v2. */
+        d3_cross(out, e1, n);
+        double ol = sqrt(d3_dot(out, out));
+        if (d3_dot(out, e2) > 0) ol = -ol;
+        double along = rng_range(&g, 0.05f, 0.95f), beyond = ldexp(rng_range(&g, 5, 60) * 1003.0, -24);
+        double phi = rng_range(&g, 0, 6.2831853f), grazing = 0.001, p[3], dir[3], u[3], w[3];
+        for (int k = 0; k < 3; k++) {
+            p[k] = (double)v3_axis(t.v0, k) + along * e1[k] + beyond * out[k] / ol;
+            u[k] = e1[k] / l1;
+            n[k] /= nl;
+        }
+        d3_cross(w, n, u);
+        for (int k = 0; k < 3; k++)
+            dir[k] = cos(grazing) * (cos(phi) * u[k] + sin(phi) * w[k]) + sin(grazing) * n[k];
+        vec3 o = v3((float)(p[0] - 1000 * dir[0]), (float)(p[1] - 1000 * dir[1]), (float)(p[2] - 1000 * dir[2]));
+        vec3 d = v3((float)dir[0], (float)dir[1], (float)dir[2]);
+        mesh m = { &t, NULL, 1 };
+        hit h;
+        shoot(test, o, d, &t, &h);
+        wrong += judge_ray(&m, o, d, h) == JUDGE_WRONG;
+        rays++;
+    }
+    ck_assert_msg(wrong == 0, "%s: %d of %d rays outside an edge judged wrong", tri_test_name(test), wrong, rays);
 }
 END_TEST
 
@@ -835,6 +881,7 @@ TCase *tcase_intersect(void)
     tcase_add_loop_test(tc, test_tri_in_plane, 0, 2);
     tcase_add_loop_test(tc, test_tri_nan_direction, 0, 2);
     tcase_add_loop_test(tc, test_tri_scale, 0, 2);
+    tcase_add_loop_test(tc, test_tri_near_edge, 0, 2);
     tcase_add_loop_test(tc, test_watertight_grid, 0, 2);
     tcase_add_test(tc, test_watertight_exact_zero);
     tcase_add_loop_test(tc, test_watertight_octahedron, 0, 2);
