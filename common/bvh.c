@@ -220,21 +220,23 @@ typedef struct { uint32_t node; float entry; } stack_entry;
  * from its run-to-run spread. Elsewhere, ray_box_entry twice. */
 #ifdef __SSE2__
 #include <emmintrin.h>
-typedef struct { __m128 o, rd, rs, sign, xyz; } pair_ray;
+typedef struct { __m128 o, rd, rs, hs, ihs, sign, xyz; } pair_ray;
 static inline pair_ray pair_ray_make(const ray *r)
 {
     pair_ray p;
     p.o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
     p.rd = _mm_setr_ps(r->rd.x, r->rd.y, r->rd.z, 0.0f);
     p.rs = _mm_setr_ps(r->rs.x, r->rs.y, r->rs.z, 1.0f);
+    p.hs = _mm_setr_ps(r->hs.x, r->hs.y, r->hs.z, 1.0f);
+    p.ihs = _mm_setr_ps(r->ihs.x, r->ihs.y, r->ihs.z, 1.0f);
     p.sign = _mm_castsi128_ps(_mm_setr_epi32(-r->sign[0], -r->sign[1], -r->sign[2], 0));
     /* The fourth lane holds left_first or tri_count: cleared, it cannot be a
      * subnormal float, which would slow the arithmetic down on some processors. */
     p.xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
     return p;
 }
-/* scaled: the ray's slab scale rs is not all 1 (ray.h); a constant at each call, so
- * the usual rays pay nothing for it. */
+/* scaled: the ray's slab scales rs and hs are not all 1 (ray.h); a constant at each
+ * call, so the usual rays pay nothing for them. */
 static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float limit, float d[2], int scaled)
 {
     __m128 a0 = _mm_loadu_ps(pair[0].bmin), a1 = _mm_loadu_ps(pair[0].bmax);
@@ -244,16 +246,25 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
     __m128 an = _mm_and_ps(_mm_xor_ps(a0, da), r->xyz), af = _mm_and_ps(_mm_xor_ps(a1, da), r->xyz);
     __m128 bn = _mm_and_ps(_mm_xor_ps(b0, db), r->xyz), bf = _mm_and_ps(_mm_xor_ps(b1, db), r->xyz);
     __m128 pad = _mm_set1_ps(SLAB_FAR_PAD);
-    __m128 wna = _mm_sub_ps(an, r->o), wnb = _mm_sub_ps(bn, r->o);
-    __m128 wfa = _mm_sub_ps(af, r->o), wfb = _mm_sub_ps(bf, r->o);
+    __m128 wna, wnb, wfa, wfb, tna, tnb, tfa, tfb;
     if (scaled) {
-        wna = _mm_mul_ps(wna, r->rs); wnb = _mm_mul_ps(wnb, r->rs);
-        wfa = _mm_mul_ps(wfa, r->rs); wfb = _mm_mul_ps(wfb, r->rs);
+        __m128 oh = _mm_mul_ps(r->o, r->hs);
+        wna = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(an, r->hs), oh), r->rs);
+        wnb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bn, r->hs), oh), r->rs);
+        wfa = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(af, r->hs), oh), r->rs);
+        wfb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bf, r->hs), oh), r->rs);
+        tna = _mm_mul_ps(_mm_mul_ps(wna, r->rd), r->ihs);
+        tnb = _mm_mul_ps(_mm_mul_ps(wnb, r->rd), r->ihs);
+        tfa = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfa, r->rd), r->ihs), pad);
+        tfb = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfb, r->rd), r->ihs), pad);
+    } else {
+        wna = _mm_sub_ps(an, r->o); wnb = _mm_sub_ps(bn, r->o);
+        wfa = _mm_sub_ps(af, r->o); wfb = _mm_sub_ps(bf, r->o);
+        tna = _mm_mul_ps(wna, r->rd);
+        tnb = _mm_mul_ps(wnb, r->rd);
+        tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rd), pad);
+        tfb = _mm_mul_ps(_mm_mul_ps(wfb, r->rd), pad);
     }
-    __m128 tna = _mm_mul_ps(wna, r->rd);
-    __m128 tnb = _mm_mul_ps(wnb, r->rd);
-    __m128 tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rd), pad);
-    __m128 tfb = _mm_mul_ps(_mm_mul_ps(wfb, r->rd), pad);
     /* Lanes 0 and 1 now carry box a and box b. Fold in x, then y, then z; max(new,
      * acc) keeps acc when new is NaN, as "tn > t0 ? tn : t0" does. */
     __m128 nlo = _mm_unpacklo_ps(tna, tnb), nhi = _mm_unpackhi_ps(tna, tnb);

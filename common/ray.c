@@ -6,6 +6,8 @@
 static float safe_recip(float x) { return x != 0.0f ? 1.0f / x : copysignf(INFINITY, x); }
 /* The slab test's scale for one axis (see ray.h): 2^64 where 1/d could overflow. */
 static float slab_scale(float x) { return x != 0.0f && fabsf(x) < 0x1p-127f ? 0x1p64f : 1.0f; }
+/* The slab test's halving for one axis of the origin (see ray.h). */
+static float origin_scale(float x) { return fabsf(x) >= 0x1p100f ? 0.5f : 1.0f; }
 
 ray ray_make(vec3 o, vec3 d)
 {
@@ -17,7 +19,9 @@ ray ray_make(vec3 o, vec3 d)
      * zero, so the build stays clean under -fsanitize=float-divide-by-zero. */
     r.rs = v3(slab_scale(d.x), slab_scale(d.y), slab_scale(d.z));
     r.rd = v3(safe_recip(d.x * r.rs.x), safe_recip(d.y * r.rs.y), safe_recip(d.z * r.rs.z));
-    r.scaled = r.rs.x != 1.0f || r.rs.y != 1.0f || r.rs.z != 1.0f;
+    r.hs = v3(origin_scale(o.x), origin_scale(o.y), origin_scale(o.z));
+    r.ihs = v3(1.0f / r.hs.x, 1.0f / r.hs.y, 1.0f / r.hs.z);
+    r.scaled = r.rs.x != 1.0f || r.rs.y != 1.0f || r.rs.z != 1.0f || r.hs.x != 1.0f || r.hs.y != 1.0f || r.hs.z != 1.0f;
     r.sign[0] = signbit(d.x) != 0;
     r.sign[1] = signbit(d.y) != 0;
     r.sign[2] = signbit(d.z) != 0;
@@ -96,10 +100,12 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
      * the rounding of v - o and of the shear, about one. */
     const double p[3] = { r->o.x + t * r->d.x, r->o.y + t * r->d.y, r->o.z + t * r->d.z };
     const float o[3] = { r->o.x, r->o.y, r->o.z };
+    float box_lo[3], box_hi[3];
     for (int k = 0; k < 3; k++) {
-        double a = v3_axis(tr->v0, k), b = v3_axis(tr->v1, k), c = v3_axis(tr->v2, k);
-        double lo = a < b ? (a < c ? a : c) : (b < c ? b : c);
-        double hi = a > b ? (a > c ? a : c) : (b > c ? b : c);
+        float a = v3_axis(tr->v0, k), b = v3_axis(tr->v1, k), c = v3_axis(tr->v2, k);
+        box_lo[k] = f_min(f_min(a, b), c);
+        box_hi[k] = f_max(f_max(a, b), c);
+        double lo = box_lo[k], hi = box_hi[k];
         double scale = fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi);
         if (fabs((double)o[k]) > scale) scale = fabs((double)o[k]);
         double tol = 0x1p-22 * scale;
@@ -107,6 +113,18 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
     }
     float tf = (float)t;
     if (!(tf > RAY_TMIN && tf <= h->t)) return 0;
+    /* The hit must also pass the slab test of its triangle's own box, the test that
+     * traversal culls with. Without this, a float test could accept a ray that passes
+     * just outside the triangle and its box (within the margin above), which brute
+     * force then reported and traversal never reached (measured: 250 of 876,740 rays
+     * of a randomized search with the watertight test, near vertices and edges of
+     * closed meshes and at extreme scales). Every box above the triangle in a BVH
+     * contains its box, and the slab test accepts any box containing one it accepts
+     * (each of its roundings is monotone in the box's planes, and a NaN only drops a
+     * constraint), so a hit that passes here is one traversal reaches: brute force and
+     * the BVH see the same hits. A ray through a shared edge still hits: the edge lies
+     * in both triangles' boxes, and the slab test is conservative. */
+    if (ray_box_entry_to(r, box_lo, box_hi, slab_limit(tf)) == INFINITY) return 0;
     return take_hit(h, tf, u, v, prim);
 }
 

@@ -27,6 +27,12 @@ typedef struct {
      * (b - o) / d without the overflow that made every box look missed. scaled is
      * 1 when any rs is not 1. */
     vec3 rd, rs;
+    /* hs is 1, or 1/2 on an axis where the origin's magnitude is 2^100 or more: there
+     * b - o overflows for a box plane b and an origin o of opposite signs near 2^127
+     * (b may be up to FLT_MAX), and the inf made every box look missed. The slab test
+     * forms ((b hs - o hs) rs) rd ihs, with ihs = 1/hs: the same t, since halving
+     * is exact (a subnormal b loses at most 2^-150, nothing beside o/2 >= 2^99). */
+    vec3 hs, ihs;
     int scaled;
     int sign[3];        /* signbit(d) per axis: the slab test's near plane is max when set */
     /* Shear constants of the watertight test (see ray_prepare). */
@@ -83,15 +89,15 @@ static inline float ray_box_entry_to(const ray *r, const float bmin[3], const fl
 {
     float t0 = RAY_TMIN, t1 = limit;
     float tn, tf;
-    /* (x * 1 is x, bit for bit, so rs costs nothing in what unscaled rays get.) */
-    tn = ((r->sign[0] ? bmax[0] : bmin[0]) - r->o.x) * r->rs.x * r->rd.x;
-    tf = ((r->sign[0] ? bmin[0] : bmax[0]) - r->o.x) * r->rs.x * r->rd.x * SLAB_FAR_PAD;
+    /* (x * 1 is x, bit for bit, so rs and hs cost nothing in what the usual rays get.) */
+    tn = ((r->sign[0] ? bmax[0] : bmin[0]) * r->hs.x - r->o.x * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x;
+    tf = ((r->sign[0] ? bmin[0] : bmax[0]) * r->hs.x - r->o.x * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = ((r->sign[1] ? bmax[1] : bmin[1]) - r->o.y) * r->rs.y * r->rd.y;
-    tf = ((r->sign[1] ? bmin[1] : bmax[1]) - r->o.y) * r->rs.y * r->rd.y * SLAB_FAR_PAD;
+    tn = ((r->sign[1] ? bmax[1] : bmin[1]) * r->hs.y - r->o.y * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y;
+    tf = ((r->sign[1] ? bmin[1] : bmax[1]) * r->hs.y - r->o.y * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = ((r->sign[2] ? bmax[2] : bmin[2]) - r->o.z) * r->rs.z * r->rd.z;
-    tf = ((r->sign[2] ? bmin[2] : bmax[2]) - r->o.z) * r->rs.z * r->rd.z * SLAB_FAR_PAD;
+    tn = ((r->sign[2] ? bmax[2] : bmin[2]) * r->hs.z - r->o.z * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z;
+    tf = ((r->sign[2] ? bmin[2] : bmax[2]) * r->hs.z - r->o.z * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
     return t0 <= t1 ? t0 : INFINITY;
 }

@@ -601,6 +601,55 @@ END_TEST
 /* Origin exactly on a slab plane with a zero direction on that axis: (b - o) * inf
  * is NaN. Observed and required: the comparisons drop it, so the plane counts as
  * inside the slab (a hit, entry from the other axes), for bmin and bmax, +0 and -0. */
+/* An origin near -2^127 and a box near +2^127 on the same axis: b - o is beyond
+ * FLT_MAX, and the inf made every box look missed (1,435 of 40,000 such rays of a
+ * randomized search, with directions long enough for t to be finite). The origin's
+ * axis is halved first (ray.h, hs), exactly, so the entry is (b - o) / d again;
+ * the scalar and the pair form agree bit for bit. */
+START_TEST(test_slab_origin_huge)
+{
+    const float lo[3] = { 0x1p126f, -1, -1 }, hi[3] = { 0x1.8p127f, 1, 1 };
+    const float far_lo[3] = { 0x1.fp127f, -1, -1 }, far_hi[3] = { FLT_MAX, 1, 1 };
+    ray r = ray_make(v3(-0x1p127f, 0, 0), v3(0x1p60f, 0, 0));
+    ck_assert(r.scaled && r.hs.x == 0.5f && r.hs.y == 1.0f && r.hs.z == 1.0f);
+    /* (2^126 + 2^127) / 2^60 = 1.5 * 2^67, exact in float. */
+    ck_assert(ray_box_entry(&r, lo, hi, INFINITY) == 0x1.8p67f);
+    ck_assert(ray_box_entry(&r, lo, hi, 0x1p67f) == INFINITY);        /* beyond tmax */
+    ck_assert(ray_box_entry(&r, far_lo, far_hi, INFINITY) == 0x1.78p68f);   /* (0x1.fp127 + 2^127) / 2^60 */
+    bvh_node pair[2];
+    memset(pair, 0, sizeof pair);
+    memcpy(pair[0].bmin, lo, sizeof lo); memcpy(pair[0].bmax, hi, sizeof hi);
+    memcpy(pair[1].bmin, far_lo, sizeof far_lo); memcpy(pair[1].bmax, far_hi, sizeof far_hi);
+    float d[2];
+    bvh_pair_entry(&r, pair, INFINITY, d);
+    ck_assert(d[0] == 0x1.8p67f && d[1] == 0x1.78p68f);
+    /* Pointing away, and an origin below 2^100: not halved, and still a miss. */
+    ray back = ray_make(v3(-0x1p127f, 0, 0), v3(-0x1p60f, 0, 0));
+    ck_assert(ray_box_entry(&back, lo, hi, INFINITY) == INFINITY);
+    ray plain = ray_make(v3(0x1.fffffep99f, 0, 0), v3(1, 0, 0));
+    ck_assert(!plain.scaled && plain.hs.x == 1.0f);
+    /* A triangle in that box is hit through a BVH as by brute force. */
+    mesh m;
+    ck_assert_int_eq(mesh_alloc(&m, 1), 0);
+    m.tris[0] = mk_tri(v3(0x1p127f, -1, -1), v3(0x1p127f, 1, -1), v3(0x1p127f, -1, 1));
+    mesh_update_centroids(&m);
+    bvh b;
+    char err[256];
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
+    bvh_finish(&b, &m);
+    ray q = ray_make(v3(-0x1p127f, -0.5f, -0.5f), v3(0x1p60f, 0, 0));
+    for (int i = 0; i < 2; i++) {
+        hit hb = hit_none(INFINITY), hv = hit_none(INFINITY);
+        brute_intersect(&m, &q, TESTS[i], &hb);
+        bvh_intersect(&b, &m, &q, TESTS[i], &hv, NULL);
+        ck_assert_msg(hb.prim == 0 && hb.t == 0x1p68f, "%s: brute force %u at %a", tri_test_name(TESTS[i]), hb.prim, hb.t);
+        ck_assert_msg(hv.prim == 0 && hv.t == hb.t, "%s: the BVH %u at %a", tri_test_name(TESTS[i]), hv.prim, hv.t);
+    }
+    bvh_free(&b);
+    mesh_free(&m);
+}
+END_TEST
+
 START_TEST(test_slab_origin_on_plane)
 {
     for (int s = 0; s < 2; s++)
@@ -890,6 +939,7 @@ TCase *tcase_intersect(void)
     tcase_add_test(tc, test_slab_signed_zero);
     tcase_add_test(tc, test_slab_origin_on_plane);
     tcase_add_test(tc, test_slab_subnormal_direction);
+    tcase_add_test(tc, test_slab_origin_huge);
     tcase_add_test(tc, test_slab_flat_box);
     tcase_add_test(tc, test_slab_exact_touch);
     tcase_add_test(tc, test_slab_zero_sign_irrelevant);
