@@ -1,4 +1,4 @@
-/* mesh.c - triangle soup storage and bounds. The loaders are in mesh_load.c. */
+/* mesh.c - triangle soup storage and bounds. The loaders are in mesh_load.c and mesh_load_ply.c. */
 #include <stdlib.h>
 #include <string.h>
 #include "mesh.h"

@@ -11,7 +11,7 @@ FUZZ_FORMATS ?= obj off tri scene ply
 FUZZ_RUNS    ?= 1000000
 FUZZ_CC      ?= clang
 FUZZ_CFLAGS  := -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-FUZZ_SRC     := common/mesh.c common/mesh_load.c common/scene.c common/gen.c
+FUZZ_SRC     := common/mesh.c common/mesh_load.c common/mesh_load_ply.c common/scene.c common/gen.c
 fuzz_id       = $(if $(filter obj,$(1)),0,$(if $(filter off,$(1)),1,$(if $(filter tri,$(1)),2,$(if $(filter ply,$(1)),4,3))))
 
 .PHONY: fuzz fuzz-deps
