@@ -1,5 +1,6 @@
 /* test_common_bvh.c - the node, the building blocks, validate, metrics and traversal,
  * on trees built by hand so that no lesson's builder is involved. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -117,8 +118,11 @@ START_TEST(test_pair_entry_equals_slab)
 {
     rng g = rng_seed(23);
     /* Subnormal directions take the slab scale (ray.h); with 1e30 coordinates their
-     * scaled differences overflow to inf. */
-    const float coords[] = { -1.0f, 0.0f, -0.0f, 0.5f, 1.0f, 2.0f, 1e-30f, 1e30f, -1e7f, 0x1p-140f };
+     * scaled differences overflow to inf. Origins beyond 2^100 take the halving, and
+     * +-2^127 and FLT_MAX make b - o overflow without it. */
+    const float coords[] = { -1.0f, 0.0f, -0.0f, 0.5f, 1.0f, 2.0f, 1e-30f, 1e30f, -1e7f, 0x1p-140f,
+                             0x1p127f, -0x1p127f, FLT_MAX, -0x1.8p126f };
+    const int ncoords = (int)(sizeof coords / sizeof coords[0]);
     const float dirs[] = { 0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -3.5f, 1e20f, 0x1p-140f, -0x1p-149f, 0x1p-128f };
     const float tmaxes[] = { INFINITY, 1.0f, 0.5f, 0.0f, 1e-20f };
     bvh_node pair[2];
@@ -126,8 +130,8 @@ START_TEST(test_pair_entry_equals_slab)
         int stiff = k % 2;
         for (int c = 0; c < 2; c++)
             for (int a = 0; a < 3; a++) {
-                float x = stiff ? pick(&g, coords, 10) : rng_range(&g, -2, 2);
-                float y = stiff ? pick(&g, coords, 10) : rng_range(&g, -2, 2);
+                float x = stiff ? pick(&g, coords, ncoords) : rng_range(&g, -2, 2);
+                float y = stiff ? pick(&g, coords, ncoords) : rng_range(&g, -2, 2);
                 if (rng_u32(&g) % 4 == 0) y = x;                    /* flat */
                 pair[c].bmin[a] = x < y ? x : y;
                 pair[c].bmax[a] = x < y ? y : x;
@@ -135,7 +139,7 @@ START_TEST(test_pair_entry_equals_slab)
         pair[0].left_first = rng_u32(&g); pair[0].tri_count = rng_u32(&g);
         pair[1].left_first = 0x7fc00001u; pair[1].tri_count = 1;       /* NaN bits, a subnormal */
         float oz = stiff ? pair[1].bmax[2] : rng_range(&g, -3, 3);
-        float oy = stiff ? pick(&g, coords, 10) : rng_range(&g, -3, 3);
+        float oy = stiff ? pick(&g, coords, ncoords) : rng_range(&g, -3, 3);
         float ox = stiff ? pair[0].bmin[0] : rng_range(&g, -3, 3);
         float dz = stiff ? pick(&g, dirs, 10) : rng_range(&g, -1, 1);
         float dy = stiff ? pick(&g, dirs, 10) : rng_range(&g, -1, 1);
