@@ -490,6 +490,15 @@ const char *against_claim(double measured, double claimed, int higher_is_better)
     return (q > 1.1) == (higher_is_better != 0) ? "better than claimed" : "short of the claim";
 }
 
+int driver_option_takes_value(const char *a)
+{
+    static const char *const with_value[] = { "--frames", "--level", "--width", "--height", "--reps", "--warmup",
+                                              "--out", "--ctrav", "--cisect", "--test", NULL };
+    for (const char *const *o = with_value; *o; o++)
+        if (!strcmp(a, *o)) return 1;
+    return 0;
+}
+
 int lesson_main(const lesson *L, int argc, char **argv)
 {
     const char **specs = calloc((size_t)argc + 64, sizeof *specs);

@@ -74,6 +74,12 @@ double variant_fast_mrays(const variant_result *r);
 /* How a measured ratio compares with a slide's claim: within 10% is "as claimed". */
 const char *against_claim(double measured, double claimed, int higher_is_better);
 
+/* 1 when a is one of lesson_main's own options that take a value (--width W, ...).
+ * A lesson that reads some of its options before lesson_main (to set up its
+ * builders) skips their values with it, so that a value is never taken for an
+ * option (--out --adaptive names a folder). */
+int driver_option_takes_value(const char *a);
+
 /* Runs the lesson; returns the process exit status: 0 fine, 1 a check failed
  * (invalid tree, hits that differ, or --verify-raster below RASTER_AGREE_MIN),
  * 2 bad usage or input, or no window could be opened. */

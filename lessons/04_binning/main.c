@@ -173,15 +173,18 @@ int main(int argc, char **argv)
         binned[q].bins = bins_of[q];
         snprintf(names[q], sizeof names[q], "K%d", bins_of[q]);
     }
-    /* --bins K decides the builders, which lesson_main needs before it parses the
-     * command line: read it now with the same parser (a bad value is left for
-     * lesson_main to report). */
-    for (int i = 1; i < argc; i++)
-        if (!strcmp(argv[i], "--bins") && parse_option(argc, argv, &i) < 0) one_k = 0;
+    /* --bins K and --adaptive decide the builders, which lesson_main needs before it
+     * parses the command line: read them now with the same parser, skipping the
+     * values of the other options (a bad value is left for lesson_main to report). */
+    for (int i = 1; i < argc; i++) {
+        if (driver_option_takes_value(argv[i])) i++;
+        else if (!strcmp(argv[i], "--threads")) i++;
+        else if ((!strcmp(argv[i], "--bins") || !strcmp(argv[i], "--adaptive")) && parse_option(argc, argv, &i) < 0)
+            one_k = 0;
+    }
     int nv = 0;
     static char one_name[16];
     static binned_options one;
-    for (int i = 1; i < argc; i++) one_adaptive |= !strcmp(argv[i], "--adaptive");
     if (one_adaptive && one_k == 0) {
         fprintf(stderr, "04_binning: --adaptive goes with --bins K (the whole curve has K%da already)\n", BINS_DEFAULT);
         return 2;
