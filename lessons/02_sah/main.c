@@ -40,9 +40,13 @@ static median_options median = { SPLIT_MEDIAN, 1 };
 static const sweep_options sweep = { { 1.0f, 1.0f }, 0, NULL, NULL };
 static const sweep_options naive = { { 1.0f, 1.0f }, 1, NULL, NULL };
 
+static lesson_variant variants[4];
+enum { NAIVE = 2 };           /* variants[NAIVE]: the naive sweep */
+
 static int parse_option(int argc, char **argv, int *i)
 {
-    if (strcmp(argv[*i], "--naive") == 0) return 1;   /* seen by main() already */
+    /* The variants are read only after the options, so this lifts the limit. */
+    if (strcmp(argv[*i], "--naive") == 0) { variants[NAIVE].max_tris = 0; return 1; }
     if (strcmp(argv[*i], "--max-leaf") != 0) return 0;
     if (*i + 1 >= argc) return -1;
     char *end;
@@ -95,14 +99,11 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
 
 int main(int argc, char **argv)
 {
-    int with_naive = 0;
-    for (int i = 1; i < argc; i++) with_naive |= strcmp(argv[i], "--naive") == 0;
-    static lesson_variant variants[4];
     int nv = 0;
     variants[nv++] = (lesson_variant){ "midpoint", build_median, &midpoint, 0 };
     variants[nv++] = (lesson_variant){ "median", build_median, &median, 0 };
     /* The naive foil runs where N allows; --naive lifts the limit. */
-    variants[nv++] = (lesson_variant){ "naive", build_sweep_cli, &naive, with_naive ? 0 : NAIVE_MAX_TRIS };
+    variants[nv++] = (lesson_variant){ "naive", build_sweep_cli, &naive, NAIVE_MAX_TRIS };
     variants[nv++] = (lesson_variant){ "sweep", build_sweep_cli, &sweep, 0 };
     lesson L = {
         .id = "02_sah",
