@@ -6,8 +6,8 @@
 static float safe_recip(float x) { return x != 0.0f ? 1.0f / x : copysignf(INFINITY, x); }
 /* The slab test's scale for one axis (see ray.h): 2^64 where 1/d could overflow. */
 static float slab_scale(float x) { return x != 0.0f && fabsf(x) < 0x1p-127f ? 0x1p64f : 1.0f; }
-/* The slab test's halving for one axis of the origin (see ray.h). */
-static float origin_scale(float x) { return fabsf(x) >= 0x1p100f ? 0.5f : 1.0f; }
+/* The slab test's halving for one axis of the origin, and its inverse (see ray.h). */
+static int origin_huge(float x) { return fabsf(x) >= 0x1p100f; }
 
 ray ray_make(vec3 o, vec3 d)
 {
@@ -19,8 +19,8 @@ ray ray_make(vec3 o, vec3 d)
      * zero, so the build stays clean under -fsanitize=float-divide-by-zero. */
     r.rs = v3(slab_scale(d.x), slab_scale(d.y), slab_scale(d.z));
     r.rd = v3(safe_recip(d.x * r.rs.x), safe_recip(d.y * r.rs.y), safe_recip(d.z * r.rs.z));
-    r.hs = v3(origin_scale(o.x), origin_scale(o.y), origin_scale(o.z));
-    r.ihs = v3(1.0f / r.hs.x, 1.0f / r.hs.y, 1.0f / r.hs.z);
+    r.hs = v3(origin_huge(o.x) ? 0.5f : 1.0f, origin_huge(o.y) ? 0.5f : 1.0f, origin_huge(o.z) ? 0.5f : 1.0f);
+    r.ihs = v3(origin_huge(o.x) ? 2.0f : 1.0f, origin_huge(o.y) ? 2.0f : 1.0f, origin_huge(o.z) ? 2.0f : 1.0f);
     r.scaled = r.rs.x != 1.0f || r.rs.y != 1.0f || r.rs.z != 1.0f || r.hs.x != 1.0f || r.hs.y != 1.0f || r.hs.z != 1.0f;
     r.sign[0] = signbit(d.x) != 0;
     r.sign[1] = signbit(d.y) != 0;
