@@ -95,36 +95,28 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
      * the edge tests worked with. Moller-Trumbore far from the origin (1e7) was
      * measured accepting points 31 units off a triangle 0.5 across; such a "hit" is
      * also outside the triangle's box, where traversal never looks, so brute force
-     * and the BVH would disagree. The margin is 4 ulps of the largest magnitude among
-     * the triangle's and the origin's coordinates: a legitimate edge hit is off by
-     * the rounding of v - o and of the shear, about one. */
+     * and the BVH would disagree. The margin is 8 ulps of the largest magnitude among
+     * the triangle's and the origin's coordinates, on every axis: the shear mixes the
+     * axes, so a legitimate edge hit is off by the rounding of v - o and of the shear
+     * on all of them. (A margin of 4 ulps taken per axis made the watertight test
+     * leak: a ray through a shared edge, 3.8e-6 off the one triangle it passed and
+     * 3.3e-6 allowed on that axis; 221 of 1.56M rays aimed within 8 ulps of shared
+     * axis-aligned edges from 0.03 to 64 units away, and none with this margin.) */
     const double p[3] = { r->o.x + t * r->d.x, r->o.y + t * r->d.y, r->o.z + t * r->d.z };
-    const float o[3] = { r->o.x, r->o.y, r->o.z };
-    float box_lo[3], box_hi[3];
+    double lo[3], hi[3], scale = 0.0;
     for (int k = 0; k < 3; k++) {
-        float a = v3_axis(tr->v0, k), b = v3_axis(tr->v1, k), c = v3_axis(tr->v2, k);
-        box_lo[k] = f_min(f_min(a, b), c);
-        box_hi[k] = f_max(f_max(a, b), c);
-        double lo = box_lo[k], hi = box_hi[k];
-        double scale = fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi);
-        if (fabs((double)o[k]) > scale) scale = fabs((double)o[k]);
-        double tol = 0x1p-22 * scale;
-        if (p[k] < lo - tol || p[k] > hi + tol) return 0;
+        double a = v3_axis(tr->v0, k), b = v3_axis(tr->v1, k), c = v3_axis(tr->v2, k);
+        lo[k] = a < b ? (a < c ? a : c) : (b < c ? b : c);
+        hi[k] = a > b ? (a > c ? a : c) : (b > c ? b : c);
+        double m = fabs(lo[k]) > fabs(hi[k]) ? fabs(lo[k]) : fabs(hi[k]), ok = fabs((double)v3_axis(r->o, k));
+        if (m > scale) scale = m;
+        if (ok > scale) scale = ok;
     }
+    const double tol = 0x1p-21 * scale;
+    for (int k = 0; k < 3; k++)
+        if (p[k] < lo[k] - tol || p[k] > hi[k] + tol) return 0;
     float tf = (float)t;
     if (!(tf > RAY_TMIN && tf <= h->t)) return 0;
-    /* The hit must also pass the slab test of its triangle's own box, the test that
-     * traversal culls with. Without this, a float test could accept a ray that passes
-     * just outside the triangle and its box (within the margin above), which brute
-     * force then reported and traversal never reached (measured: 250 of 876,740 rays
-     * of a randomized search with the watertight test, near vertices and edges of
-     * closed meshes and at extreme scales). Every box above the triangle in a BVH
-     * contains its box, and the slab test accepts any box containing one it accepts
-     * (each of its roundings is monotone in the box's planes, and a NaN only drops a
-     * constraint), so a hit that passes here is one traversal reaches: brute force and
-     * the BVH see the same hits. A ray through a shared edge still hits: the edge lies
-     * in both triangles' boxes, and the slab test is conservative. */
-    if (ray_box_entry_to(r, box_lo, box_hi, slab_limit(tf)) == INFINITY) return 0;
     return take_hit(h, tf, u, v, prim);
 }
 

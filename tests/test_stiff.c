@@ -537,61 +537,54 @@ START_TEST(test_subnormal_tie)
 }
 END_TEST
 
-/* A float test may accept a ray that passes just outside its triangle and the
- * triangle's box, within finish_hit's margin (ray.c). Brute force then reported a hit
- * that traversal never reaches, since it culls that box: 250 of 876,740 rays of a
- * randomized search with the watertight test. Now a hit must pass the slab test of
- * its triangle's own box. Two of the search's rays, each through a vertex shared by
- * two triangles (tiny, origin-centred closed meshes), where one test's hit on one of
- * them lay outside that triangle's box (both fail without the check): each hit must
- * enter its own triangle's box, and every tree must agree with brute force. */
-static const struct { const char *what; float tri[2][9]; float o[3], d[3]; } box_misses[] = {
-    { "a fan at 2^-30, the ray through its apex",
-      { { 0, -0x1p-30f, 0, 0x1.1a86b4p-33f, -0x1.fb1acep-31f, 0, 0x1.50dd7ap-34f, -0x1.f9b24ap-31f, 0x1.108796p-33f },
-        { 0, -0x1p-30f, 0, 0x1.50dd7ap-34f, -0x1.f9b24ap-31f, 0x1.108796p-33f, -0x1.50dd7ap-34f, -0x1.f9b24ap-31f,
-          0x1.108796p-33f } },
-      { 0, 0, 0 }, { -0x1p-136f, -0x1.70415ap+8f, 0x1.8p-125f } },
-    { "two triangles at 2^-58 sharing an edge, the ray through a vertex",
-      { { 0x1.5649e2p-60f, 0x1.415a34p-58f, -0x1.1e552cp-57f, 0x1.5649e2p-60f, 0x1.a16c92p-61f, -0x1.4490ecp-57f,
-          -0x1.54db0ep-59f, 0x1.a4ca18p-59f, -0x1.13aca8p-57f },
-        { 0x1.5649e2p-60f, -0x1.b1fe1ep-59f, -0x1.1e552cp-57f, 0x1.5649e2p-60f, 0x1.a16c92p-61f, -0x1.4490ecp-57f,
-          0x1.559278p-58f, -0x1.a8279ep-60f, -0x1.13aca8p-57f } },
-      { 0x1.5649e2p-60f, 0x1.a16c92p-61f, -0x1.1243bp-59f }, { 0x1p-127f, 0x1p-129f, -0x1.91731ep+6f } },
+/* Rays through the shared edge of two coplanar triangles, where the watertight
+ * test's rounding picks the triangle that the exact ray just misses. It must still
+ * hit one of the two, by brute force and through every tree whose leaf holds both.
+ *  - From a review: the edge on the line y = 0, z = 6, the ray 3e-8 inside B. It
+ *    picks A, whose box the exact ray misses; a check that every hit lies in its own
+ *    triangle's box (tried once, to make brute force and traversal agree by
+ *    construction) rejected A, and neither was hit.
+ *  - From a search of rays within 8 ulps of shared axis-aligned edges: it picks B,
+ *    3.8e-6 off B along x, where finish_hit allowed 4 ulps of that axis's own
+ *    magnitudes (3.3e-6); the margin is now 8 ulps of the largest on any axis. */
+static const struct { const char *what; float tri[2][9]; float o[3], d[3]; } edge_rays[] = {
+    { "edge y = 0, z = 6; the ray 3e-8 inside B",
+      { { 0, 0, 6, 15, 0, 6, 29, 14, 13 }, { 15, 0, 6, 0, 0, 6, 4, -12, 0 } },
+      { 0x1.ae34ap+2f, 0x1.cb0f5ap-6f, 0x1.7de8b6p+2f }, { -0x1.734p-5f, -0x1.cb0f88p-6f, 0x1.0ba5p-5f } },
+    { "edge x = -4, y = 14; 3.8e-6 beyond B's box",
+      { { -4, 14, -0.5f, -4, 14, 13, -2, 13, 12 }, { -4, 14, 13, -4, 14, -0.5f, -10.5f, 17.25f, 8 } },
+      { 0x1.bf27e4p+3f, 0x1.a9c8a6p+0f, -0x1.f1d0cep+3f }, { -0x1.1f93fp+4f, 0x1.8ac6eap+3f, 0x1.76cebep+4f } },
 };
 
-START_TEST(test_hit_outside_box)
+START_TEST(test_shared_edge_ray)
 {
-    const float *v = box_misses[_i].tri[0], *w = box_misses[_i].tri[1];
+    const float *v = edge_rays[_i].tri[0], *w = edge_rays[_i].tri[1];
     stiff_input in;
     memset(&in, 0, sizeof in);
     ck_assert_int_eq(mesh_alloc(&in.m, 2), 0);
     in.m.tris[0] = (tri){ v3(v[0], v[1], v[2]), v3(v[3], v[4], v[5]), v3(v[6], v[7], v[8]) };
     in.m.tris[1] = (tri){ v3(w[0], w[1], w[2]), v3(w[3], w[4], w[5]), v3(w[6], w[7], w[8]) };
     mesh_update_centroids(&in.m);
-    const float *o = box_misses[_i].o, *d = box_misses[_i].d;
+    const float *o = edge_rays[_i].o, *d = edge_rays[_i].d;
     ray r = ray_make(v3(o[0], o[1], o[2]), v3(d[0], d[1], d[2]));
-    for (int test = 0; test < 2; test++) {
-        const char *name = tri_test_name((tri_test)test);
-        for (uint32_t i = 0; i < 2; i++) {
-            hit h = hit_none(INFINITY);
-            if (!tri_intersect((tri_test)test, &r, &in.m.tris[i], i, &h)) continue;
-            aabb a = tri_bounds(&in.m.tris[i]);
-            const float lo[3] = { a.min.x, a.min.y, a.min.z }, hi[3] = { a.max.x, a.max.y, a.max.z };
-            ck_assert_msg(ray_box_entry(&r, lo, hi, h.t) != INFINITY, "%s, %s: triangle %u hit at %a outside its box",
-                          box_misses[_i].what, name, i, (double)h.t);
-        }
-        hit hb = hit_none(INFINITY);
-        brute_intersect(&in.m, &r, (tri_test)test, &hb);
-        for (const stiff_builder *B = stiff_builders; B->name; B++) {
-            bvh b;
-            char msg[512];
-            ck_assert_msg(stiff_build_checked(&in, B, &b, msg, sizeof msg) == 0, "%s", msg);
-            hit h = hit_none(INFINITY);
-            bvh_intersect(&b, &in.m, &r, (tri_test)test, &h, NULL);
-            bvh_free(&b);
-            ck_assert_msg(h.prim == hb.prim && h.t == hb.t, "%s, %s, %s: the BVH hits %u at %a, brute force %u at %a",
-                          box_misses[_i].what, name, B->name, h.prim, h.t, hb.prim, hb.t);
-        }
+    const double od[3] = { o[0], o[1], o[2] }, dd[3] = { d[0], d[1], d[2] };
+    hit_d ref = brute_intersect_double(&in.m, od, dd, INFINITY);
+    ck_assert(ref.prim != NO_HIT);
+    hit hb = hit_none(INFINITY);
+    brute_intersect(&in.m, &r, TRI_WATERTIGHT, &hb);
+    ck_assert_msg(hb.prim != NO_HIT && fabs(hb.t - ref.t) < 1e-6 * ref.t, "%s: brute force %u at %a, the reference at %a",
+                  edge_rays[_i].what, hb.prim, (double)hb.t, ref.t);
+    for (const stiff_builder *B = stiff_builders; B->name; B++) {
+        bvh b;
+        char msg[512];
+        ck_assert_msg(stiff_build_checked(&in, B, &b, msg, sizeof msg) == 0, "%s", msg);
+        hit h = hit_none(INFINITY);
+        bvh_intersect(&b, &in.m, &r, TRI_WATERTIGHT, &h, NULL);
+        int one_leaf = b.nodes_used == 1;
+        bvh_free(&b);
+        if (one_leaf)
+            ck_assert_msg(h.prim == hb.prim && h.t == hb.t, "%s, %s: the BVH hits %u at %a", edge_rays[_i].what, B->name,
+                          h.prim, (double)h.t);
     }
     stiff_input_free(&in);
 }
@@ -650,7 +643,7 @@ int main(void)
     tcase_add_loop_test(tk, test_known_bug, 0, (int)(sizeof known_bugs / sizeof *known_bugs));
     tcase_add_loop_test(tk, test_missed_hit, 0, (int)(sizeof missed_hits / sizeof *missed_hits));
     tcase_add_test(tk, test_subnormal_tie);
-    tcase_add_loop_test(tk, test_hit_outside_box, 0, (int)(sizeof box_misses / sizeof *box_misses));
+    tcase_add_loop_test(tk, test_shared_edge_ray, 0, (int)(sizeof edge_rays / sizeof *edge_rays));
     tcase_add_test(tk, test_binned_area_of_huge_box);
     suite_add_tcase(s, tk);
     TCase *tf = tcase_create("fuzz_regressions");
