@@ -267,11 +267,14 @@ START_TEST(test_tri_scale)
 }
 END_TEST
 
-/* Grazing rays (0.001 rad from the plane) from 1000 away, aimed 5 to 60 float units
- * outside an edge of a random triangle about 1 across: a float test may accept a
- * few of them, but never one that brute_judge calls wrong. Before Moller-Trumbore
- * handed its near-edge decisions to double (ray.c, MT_ERR), it accepted 30 such
- * hits of these 20,000 rays; the watertight test none. */
+/* Grazing rays (0.001 rad from the plane) from 1000 away, aimed in double 5 to 60
+ * float units outside an edge of a random triangle about 1 across. Rounding the
+ * origin and direction to float moves the crossing by up to ~1000 units here, so the
+ * float rays land on both sides of the edge (about a third cross inside, a quarter
+ * stay 5 to 60 units outside); on every one of them, no answer may be one that
+ * brute_judge calls wrong. Before Moller-Trumbore handed its near-edge decisions to
+ * double (ray.c, MT_ERR), it gave 30 such answers on these 20,000 rays; the
+ * watertight test none. */
 START_TEST(test_tri_near_edge)
 {
     tri_test test = TESTS[_i];
@@ -598,9 +601,6 @@ START_TEST(test_slab_subnormal_direction)
 }
 END_TEST
 
-/* Origin exactly on a slab plane with a zero direction on that axis: (b - o) * inf
- * is NaN. Observed and required: the comparisons drop it, so the plane counts as
- * inside the slab (a hit, entry from the other axes), for bmin and bmax, +0 and -0. */
 /* An origin near -2^127 and a box near +2^127 on the same axis: b - o is beyond
  * FLT_MAX, and the inf made every box look missed (1,435 of 40,000 such rays of a
  * randomized search, with directions long enough for t to be finite). The origin's
@@ -623,9 +623,10 @@ START_TEST(test_slab_origin_huge)
     float d[2];
     bvh_pair_entry(&r, pair, INFINITY, d);
     ck_assert(d[0] == 0x1.8p67f && d[1] == 0x1.78p68f);
-    /* Pointing away, and an origin below 2^100: not halved, and still a miss. */
+    /* Pointing away: halved, and still a miss. */
     ray back = ray_make(v3(-0x1p127f, 0, 0), v3(-0x1p60f, 0, 0));
-    ck_assert(ray_box_entry(&back, lo, hi, INFINITY) == INFINITY);
+    ck_assert(back.hs.x == 0.5f && ray_box_entry(&back, lo, hi, INFINITY) == INFINITY);
+    /* An origin just below 2^100 is not halved. */
     ray plain = ray_make(v3(0x1.fffffep99f, 0, 0), v3(1, 0, 0));
     ck_assert(!plain.scaled && plain.hs.x == 1.0f);
     /* A triangle in that box is hit through a BVH as by brute force. */
@@ -650,6 +651,9 @@ START_TEST(test_slab_origin_huge)
 }
 END_TEST
 
+/* Origin exactly on a slab plane with a zero direction on that axis: (b - o) * inf
+ * is NaN. Observed and required: the comparisons drop it, so the plane counts as
+ * inside the slab (a hit, entry from the other axes), for bmin and bmax, +0 and -0. */
 START_TEST(test_slab_origin_on_plane)
 {
     for (int s = 0; s < 2; s++)
