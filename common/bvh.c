@@ -1,7 +1,6 @@
 /* bvh.c - node storage, the building blocks builders share, and traversal. */
 /* madvise and MADV_HUGEPAGE (see bvh_alloc_large); the rest is C99 and POSIX. */
 #define _DEFAULT_SOURCE
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -221,12 +220,11 @@ typedef struct { uint32_t node; float entry; } stack_entry;
  * from its run-to-run spread. Elsewhere, ray_box_entry twice. */
 #ifdef __SSE2__
 #include <emmintrin.h>
-/* The grown slab test of slab_grow (ray.h): on, of the origins of the near and the
- * far planes, gnh the growth of the distances times hs. */
-typedef struct { __m128 on, of, gnh, rd, rs, hs, ihs, sign, xyz; } pair_ray;
-static inline pair_ray pair_ray_make(const ray *r, float grow, int moved)
+typedef struct { __m128 o, rd, rs, hs, ihs, sign, xyz; } pair_ray;
+static inline pair_ray pair_ray_make(const ray *r)
 {
     pair_ray p;
+    p.o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
     p.rd = _mm_setr_ps(r->rd.x, r->rd.y, r->rd.z, 0.0f);
     p.rs = _mm_setr_ps(r->rs.x, r->rs.y, r->rs.z, 1.0f);
     p.hs = _mm_setr_ps(r->hs.x, r->hs.y, r->hs.z, 1.0f);
@@ -235,17 +233,6 @@ static inline pair_ray pair_ray_make(const ray *r, float grow, int moved)
     /* The fourth lane holds left_first or tri_count: cleared, it cannot be a
      * subnormal float, which would slow the arithmetic down on some processors. */
     p.xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
-    /* slab_grow (ray.h) in four lanes: the same values. */
-    __m128 o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
-    __m128 s = _mm_or_ps(_mm_and_ps(_mm_set1_ps(grow), p.xyz), _mm_and_ps(p.sign, _mm_set1_ps(-0.0f)));
-    if (moved) {
-        p.on = _mm_add_ps(o, s);
-        p.of = _mm_sub_ps(o, s);
-        p.gnh = _mm_setzero_ps();
-    } else {
-        p.on = p.of = o;
-        p.gnh = _mm_mul_ps(s, p.hs);
-    }
     return p;
 }
 /* scaled: the ray's slab scales rs and hs are not all 1 (ray.h); a constant at each
@@ -261,18 +248,18 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
     __m128 pad = _mm_set1_ps(SLAB_FAR_PAD);
     __m128 wna, wnb, wfa, wfb, tna, tnb, tfa, tfb;
     if (scaled) {
-        __m128 ohn = _mm_mul_ps(r->on, r->hs), ohf = _mm_mul_ps(r->of, r->hs);
-        wna = _mm_mul_ps(_mm_sub_ps(_mm_sub_ps(_mm_mul_ps(an, r->hs), ohn), r->gnh), r->rs);
-        wnb = _mm_mul_ps(_mm_sub_ps(_mm_sub_ps(_mm_mul_ps(bn, r->hs), ohn), r->gnh), r->rs);
-        wfa = _mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_mul_ps(af, r->hs), ohf), r->gnh), r->rs);
-        wfb = _mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_mul_ps(bf, r->hs), ohf), r->gnh), r->rs);
+        __m128 oh = _mm_mul_ps(r->o, r->hs);
+        wna = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(an, r->hs), oh), r->rs);
+        wnb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bn, r->hs), oh), r->rs);
+        wfa = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(af, r->hs), oh), r->rs);
+        wfb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bf, r->hs), oh), r->rs);
         tna = _mm_mul_ps(_mm_mul_ps(wna, r->rd), r->ihs);
         tnb = _mm_mul_ps(_mm_mul_ps(wnb, r->rd), r->ihs);
         tfa = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfa, r->rd), r->ihs), pad);
         tfb = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfb, r->rd), r->ihs), pad);
     } else {
-        wna = _mm_sub_ps(an, r->on); wnb = _mm_sub_ps(bn, r->on);
-        wfa = _mm_sub_ps(af, r->of); wfb = _mm_sub_ps(bf, r->of);
+        wna = _mm_sub_ps(an, r->o); wnb = _mm_sub_ps(bn, r->o);
+        wfa = _mm_sub_ps(af, r->o); wfb = _mm_sub_ps(bf, r->o);
         tna = _mm_mul_ps(wna, r->rd);
         tnb = _mm_mul_ps(wnb, r->rd);
         tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rd), pad);
@@ -294,55 +281,21 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
     d[1] = _mm_cvtss_f32(_mm_shuffle_ps(e, e, 1));
 }
 #else
-typedef struct { const ray *r; slab_growth g; } pair_ray;
-static inline pair_ray pair_ray_make(const ray *r, float grow, int moved)
-{
-    pair_ray p;
-    p.r = r;
-    p.g = slab_grow(r, grow);
-    (void)moved;
-    return p;
-}
-static inline void pair_entry(const pair_ray *p, const bvh_node *pair, float limit, float d[2], int scaled)
+typedef const ray *pair_ray;
+static inline pair_ray pair_ray_make(const ray *r) { return r; }
+static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float limit, float d[2], int scaled)
 {
     (void)scaled;
-    d[0] = ray_box_entry_grown(p->r, &p->g, pair[0].bmin, pair[0].bmax, limit);
-    d[1] = ray_box_entry_grown(p->r, &p->g, pair[1].bmin, pair[1].bmax, limit);
+    d[0] = ray_box_entry_to(*r, pair[0].bmin, pair[0].bmax, limit);
+    d[1] = ray_box_entry_to(*r, pair[1].bmin, pair[1].bmax, limit);
 }
 #endif
 
-void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float grow, float d[2])
+void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float d[2])
 {
-    int moved = slab_moves(r, grow);
-    pair_ray p = pair_ray_make(r, grow, moved);
-    if (r->scaled || !moved) pair_entry(&p, pair, slab_limit(tmax), d, 1);
-    else pair_entry(&p, pair, slab_limit(tmax), d, 0);
+    pair_ray p = pair_ray_make(r);
+    pair_entry(&p, pair, slab_limit(tmax), d, r->scaled);
 }
-
-static inline float box_growth(const bvh_node *n, const ray *r)
-{
-    /* finish_hit (ray.c) accepts a point up to 2^-21 of the largest distance, on any
-     * axis, from the origin to a corner of the triangle's box outside that box; the
-     * root box's corners are at least as far. Twice that covers it, with room for
-     * the rounding of the distances here and of the moved origins (slab_grow). */
-#ifdef __SSE2__
-    /* Per ray, so in four lanes: the same values as the loop below. */
-    const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0)), sgn = _mm_set1_ps(-0.0f);
-    __m128 o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
-    __m128 lo = _mm_andnot_ps(sgn, _mm_sub_ps(_mm_and_ps(_mm_loadu_ps(n->bmin), xyz), o));
-    __m128 hi = _mm_andnot_ps(sgn, _mm_sub_ps(_mm_and_ps(_mm_loadu_ps(n->bmax), xyz), o));
-    __m128 m = _mm_max_ps(lo, hi);
-    m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
-    m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
-    float reach = _mm_cvtss_f32(m);
-#else
-    const float o[3] = { r->o.x, r->o.y, r->o.z };
-    float reach = 0.0f;
-    for (int k = 0; k < 3; k++) reach = f_max(reach, f_max(fabsf(n->bmin[k] - o[k]), fabsf(n->bmax[k] - o[k])));
-#endif
-    return reach <= FLT_MAX ? reach * 0x1p-20f : FLT_MAX;
-}
-float bvh_box_growth(const bvh *b, const ray *r) { return box_growth(&b->nodes[0], r); }
 
 /* Inlined into traverse_plain and traverse_scaled, so that `scaled` is a constant
  * in each (gcc and clang); elsewhere an ordinary function. */
@@ -351,8 +304,8 @@ float bvh_box_growth(const bvh *b, const ray *r) { return box_growth(&b->nodes[0
 #else
 #define TRAVERSE_INLINE static
 #endif
-TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, float grow, int moved, tri_test test,
-                             hit *h, int any, trav_stats *stats, int scaled)
+TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h,
+                             int any, trav_stats *stats, int scaled)
 {
     stack_entry local[LOCAL_STACK];
     stack_entry *stack = local;
@@ -361,21 +314,14 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, float gr
         if (!stack) { fprintf(stderr, "out of memory for a traversal stack\n"); abort(); }
     }
     const bvh_node *nodes = b->nodes;
-    const pair_ray pr = pair_ray_make(r, grow, moved);
+    const pair_ray pr = pair_ray_make(r);
     float limit = slab_limit(h->t);   /* from h->t, kept in a register; renewed after each leaf */
     uint32_t sp = 0;
     int found = 0;
     uint64_t visited = 1;
     const bvh_node *n = &nodes[0];
     /* The empty mesh's root has the empty box, which every ray misses. */
-    if (b->tri_count == 0) goto done;
-    {
-        /* The root's box, through the pair test (its lanes for the second box unused). */
-        bvh_node root[2] = { *n, *n };
-        float d[2];
-        pair_entry(&pr, root, limit, d, scaled);
-        if (d[0] == INFINITY) goto done;
-    }
+    if (ray_box_entry_to(r, n->bmin, n->bmax, limit) == INFINITY) goto done;
     for (;;) {
         if (n->tri_count > 0) {
             found |= visit_leaf(b, m, n, r, test, h, stats);
@@ -418,35 +364,24 @@ done:
     return found;
 }
 
-static int traverse_plain(const bvh *b, const mesh *m, const ray *r, float grow, int moved, tri_test test, hit *h,
-                          int any, trav_stats *stats)
+static int traverse_plain(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, int any,
+                          trav_stats *stats)
 {
-    return traverse(b, m, r, grow, moved, test, h, any, stats, 0);
+    return traverse(b, m, r, test, h, any, stats, 0);
 }
-static int traverse_scaled(const bvh *b, const mesh *m, const ray *r, float grow, int moved, tri_test test, hit *h,
-                           int any, trav_stats *stats)
+static int traverse_scaled(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, int any,
+                           trav_stats *stats)
 {
-    return traverse(b, m, r, grow, moved, test, h, any, stats, 1);
-}
-
-/* Every box is tested grown by bvh_box_growth: a hit the triangle test accepts just
- * outside its triangle's box (within finish_hit's margin) is then reached, as brute
- * force finds it. A ray whose growth moves the distances rather than the origin
- * (slab_grow) takes the scaled copy. */
-static int trace(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, int any, trav_stats *stats)
-{
-    float grow = b->tri_count > 0 ? box_growth(b->nodes, r) : 0.0f;
-    int moved = slab_moves(r, grow);
-    return (r->scaled || !moved ? traverse_scaled : traverse_plain)(b, m, r, grow, moved, test, h, any, stats);
+    return traverse(b, m, r, test, h, any, stats, 1);
 }
 
 void bvh_intersect(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, trav_stats *stats)
 {
-    trace(b, m, r, test, h, 0, stats);
+    (r->scaled ? traverse_scaled : traverse_plain)(b, m, r, test, h, 0, stats);
 }
 
 int bvh_occluded(const bvh *b, const mesh *m, const ray *r, tri_test test, float tmax, trav_stats *stats)
 {
     hit h = hit_none(tmax);
-    return trace(b, m, r, test, &h, 1, stats);
+    return (r->scaled ? traverse_scaled : traverse_plain)(b, m, r, test, &h, 1, stats);
 }

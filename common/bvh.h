@@ -87,13 +87,10 @@ static inline void node_set_box(bvh_node *n, aabb a)
 /* Closest hit along r within (RAY_TMIN, h->t]: nearest child first, iterative, with
  * a stack sized from the depth. Updates h; stats may be NULL. */
 void bvh_intersect(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, trav_stats *stats);
-/* The slab test on both boxes of the sibling pair pair[0], pair[1], each grown by
- * `grow` on every side, as traversal computes it (4-lane SSE2 where available): d[0],
- * d[1] are bit for bit ray_box_entry_grown's answers with slab_grow(r, grow), and
- * with grow = 0 ray_box_entry's. */
-void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float grow, float d[2]);
-/* How much traversal grows every box for ray r (bvh.c says why). */
-float bvh_box_growth(const bvh *b, const ray *r);
+/* ray_box_entry on both boxes of the sibling pair pair[0], pair[1], as traversal
+ * computes it (4-lane SSE2 where available): d[0], d[1] are bit for bit
+ * ray_box_entry's answers. */
+void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float d[2]);
 /* Any hit within (RAY_TMIN, tmax]: returns 1 at the first one found. */
 int bvh_occluded(const bvh *b, const mesh *m, const ray *r, tri_test test, float tmax, trav_stats *stats);
 

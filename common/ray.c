@@ -93,25 +93,26 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
     if (!(t > RAY_TMIN && t <= (double)FLT_MAX)) return 0;
     /* The point must lie on the triangle, up to the float precision of the numbers
      * the edge tests worked with. Moller-Trumbore far from the origin (1e7) was
-     * measured accepting points 31 units off a triangle 0.5 across. Both tests work
-     * with the vertices relative to the origin (v - o, and the shear mixes the axes),
-     * so the margin is 8 ulps of the largest distance, on any axis, from the origin to
-     * a corner of the triangle's box, on every axis. (A margin of 4 ulps of each axis's
-     * own coordinates made the watertight test leak: a ray through a shared edge,
-     * 3.8e-6 off the one triangle it passed, 3.3e-6 allowed on that axis; 221 of 1.56M
-     * rays aimed within 8 ulps of shared axis-aligned edges from 0.03 to 64 units
-     * away.) Traversal grows every box by twice this margin (bvh_box_growth), so that
-     * it reaches every hit accepted here, as brute force does. */
+     * measured accepting points 31 units off a triangle 0.5 across; such a "hit" is
+     * also outside the triangle's box, where traversal never looks, so brute force
+     * and the BVH would disagree. The margin is 8 ulps of the largest magnitude among
+     * the triangle's and the origin's coordinates, on every axis: the shear mixes the
+     * axes, so a legitimate edge hit is off by the rounding of v - o and of the shear
+     * on all of them. (A margin of 4 ulps taken per axis made the watertight test
+     * leak: a ray through a shared edge, 3.8e-6 off the one triangle it passed and
+     * 3.3e-6 allowed on that axis; 221 of 1.56M rays aimed within 8 ulps of shared
+     * axis-aligned edges from 0.03 to 64 units away, and none with this margin.) */
     const double p[3] = { r->o.x + t * r->d.x, r->o.y + t * r->d.y, r->o.z + t * r->d.z };
-    double lo[3], hi[3], reach = 0.0;
+    double lo[3], hi[3], scale = 0.0;
     for (int k = 0; k < 3; k++) {
-        double a = v3_axis(tr->v0, k), b = v3_axis(tr->v1, k), c = v3_axis(tr->v2, k), ok = v3_axis(r->o, k);
+        double a = v3_axis(tr->v0, k), b = v3_axis(tr->v1, k), c = v3_axis(tr->v2, k);
         lo[k] = a < b ? (a < c ? a : c) : (b < c ? b : c);
         hi[k] = a > b ? (a > c ? a : c) : (b > c ? b : c);
-        double far = fabs(lo[k] - ok) > fabs(hi[k] - ok) ? fabs(lo[k] - ok) : fabs(hi[k] - ok);
-        if (far > reach) reach = far;
+        double m = fabs(lo[k]) > fabs(hi[k]) ? fabs(lo[k]) : fabs(hi[k]), ok = fabs((double)v3_axis(r->o, k));
+        if (m > scale) scale = m;
+        if (ok > scale) scale = ok;
     }
-    const double tol = 0x1p-21 * reach;
+    const double tol = 0x1p-21 * scale;
     for (int k = 0; k < 3; k++)
         if (p[k] < lo[k] - tol || p[k] > hi[k] + tol) return 0;
     float tf = (float)t;

@@ -10,7 +10,6 @@
 #ifndef PBVH_RAY_H
 #define PBVH_RAY_H
 
-#include <float.h>
 #include <stdint.h>
 #include "vec.h"
 #include "mesh.h"
@@ -86,61 +85,21 @@ static inline float slab_limit(float tmax) { return tmax * SLAB_TMAX_PAD + SLAB_
  * of [RAY_TMIN, slab_limit(tmax)] (ray_box_entry_to: of [RAY_TMIN, limit]). Zero direction components give +-inf
  * reciprocals; an origin on a slab plane then gives 0*inf = NaN, which the
  * comparisons drop. */
-/* The slab test of a grown box (traversal's, bvh.c), in one of two ways that
- * slab_grow chooses: the near planes seen from on and the far ones from of, origins
- * moved by the growth (free per box); or, where the origin's ulp is too coarse to
- * move it by that little, each plane's distance b - o moved by gn after the
- * subtraction. on = of = o and gn = 0: the plain test, bit for bit. */
-typedef struct { float on[3], of[3], gn[3]; int moved; } slab_growth;
-static inline float ray_box_entry_grown(const ray *r, const slab_growth *g, const float bmin[3], const float bmax[3],
-                                        float limit)
+static inline float ray_box_entry_to(const ray *r, const float bmin[3], const float bmax[3], float limit)
 {
     float t0 = RAY_TMIN, t1 = limit;
     float tn, tf;
-    /* (x * 1 is x and x - 0 is x, bit for bit, so rs, hs and gn cost nothing in what
-     * the usual rays get.) */
-    const float *on = g->on, *of = g->of, *gn = g->gn;
-    tn = (((r->sign[0] ? bmax[0] : bmin[0]) * r->hs.x - on[0] * r->hs.x) - gn[0] * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x;
-    tf = (((r->sign[0] ? bmin[0] : bmax[0]) * r->hs.x - of[0] * r->hs.x) + gn[0] * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x
-         * SLAB_FAR_PAD;
+    /* (x * 1 is x, bit for bit, so rs and hs cost nothing in what the usual rays get.) */
+    tn = ((r->sign[0] ? bmax[0] : bmin[0]) * r->hs.x - r->o.x * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x;
+    tf = ((r->sign[0] ? bmin[0] : bmax[0]) * r->hs.x - r->o.x * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = (((r->sign[1] ? bmax[1] : bmin[1]) * r->hs.y - on[1] * r->hs.y) - gn[1] * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y;
-    tf = (((r->sign[1] ? bmin[1] : bmax[1]) * r->hs.y - of[1] * r->hs.y) + gn[1] * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y
-         * SLAB_FAR_PAD;
+    tn = ((r->sign[1] ? bmax[1] : bmin[1]) * r->hs.y - r->o.y * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y;
+    tf = ((r->sign[1] ? bmin[1] : bmax[1]) * r->hs.y - r->o.y * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = (((r->sign[2] ? bmax[2] : bmin[2]) * r->hs.z - on[2] * r->hs.z) - gn[2] * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z;
-    tf = (((r->sign[2] ? bmin[2] : bmax[2]) * r->hs.z - of[2] * r->hs.z) + gn[2] * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z
-         * SLAB_FAR_PAD;
+    tn = ((r->sign[2] ? bmax[2] : bmin[2]) * r->hs.z - r->o.z * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z;
+    tf = ((r->sign[2] ? bmin[2] : bmax[2]) * r->hs.z - r->o.z * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z * SLAB_FAR_PAD;
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
     return t0 <= t1 ? t0 : INFINITY;
-}
-/* How ray_box_entry_grown grows every box by at least grow (>= 0) on every side.
- * Moving the origin costs nothing per box, and o +- grow keeps at least 3/4 of grow
- * through its rounding while grow is at least 4 ulps of o on every axis; otherwise
- * (an origin far out, relative to the scene around it) the distances move instead. */
-static inline int slab_moves(const ray *r, float grow)
-{
-    float omax = f_max(f_max(fabsf(r->o.x), fabsf(r->o.y)), fabsf(r->o.z));
-    return 0x1p-22f * omax <= grow;
-}
-static inline slab_growth slab_grow(const ray *r, float grow)
-{
-    slab_growth g;
-    const float o[3] = { r->o.x, r->o.y, r->o.z };
-    g.moved = slab_moves(r, grow);
-    const float move = g.moved ? grow : 0.0f, shift = g.moved ? 0.0f : grow;
-    for (int k = 0; k < 3; k++) {
-        const float m = r->sign[k] ? -move : move;
-        g.on[k] = o[k] + m;
-        g.of[k] = o[k] - m;
-        g.gn[k] = r->sign[k] ? -shift : shift;
-    }
-    return g;
-}
-static inline float ray_box_entry_to(const ray *r, const float bmin[3], const float bmax[3], float limit)
-{
-    const slab_growth none = slab_grow(r, 0.0f);
-    return ray_box_entry_grown(r, &none, bmin, bmax, limit);
 }
 static inline float ray_box_entry(const ray *r, const float bmin[3], const float bmax[3], float tmax)
 {

@@ -110,8 +110,8 @@ START_TEST(test_bvh_equal)
 }
 END_TEST
 
-/* Traversal's two-box slab test answers what ray_box_entry_grown answers (and with no
- * growth ray_box_entry), bit for bit, on random rays and boxes and on the stiff ones: +-0 direction components, origins
+/* Traversal's two-box slab test answers what ray_box_entry answers, bit for bit,
+ * on random rays and boxes and on the stiff ones: +-0 direction components, origins
  * on a box's planes, flat and point boxes, tmax finite or not, large coordinates. */
 static float pick(rng *g, const float *choices, int n) { return choices[rng_u32(g) % (uint32_t)n]; }
 START_TEST(test_pair_entry_equals_slab)
@@ -148,14 +148,10 @@ START_TEST(test_pair_entry_equals_slab)
         if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) d.y = 1.0f;
         ray r = ray_make(o, d);
         float tmax = stiff ? pick(&g, tmaxes, 5) : rng_range(&g, 0, 4);
-        /* Traversal grows every box (bvh_box_growth): none, a little, or a lot. */
-        const float grows[] = { 0.0f, 0x1p-20f, 1e-30f, 3.0f, 1e30f };
-        float grow = grows[rng_u32(&g) % 5], got[2];
-        slab_growth sg = slab_grow(&r, grow);
-        bvh_pair_entry(&r, pair, tmax, grow, got);
+        float got[2];
+        bvh_pair_entry(&r, pair, tmax, got);
         for (int c = 0; c < 2; c++) {
-            float want = ray_box_entry_grown(&r, &sg, pair[c].bmin, pair[c].bmax, slab_limit(tmax));
-            if (grow == 0.0f) ck_assert(want == ray_box_entry(&r, pair[c].bmin, pair[c].bmax, tmax));
+            float want = ray_box_entry(&r, pair[c].bmin, pair[c].bmax, tmax);
             ck_assert_msg(memcmp(&got[c], &want, sizeof want) == 0, "case %d box %d: %a, slab test %a", k, c,
                           (double)got[c], (double)want);
         }
