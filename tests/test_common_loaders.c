@@ -838,6 +838,21 @@ START_TEST(ply_crlf_header)
 END_TEST
 
 /* Elements in any order: faces before the vertices they use. */
+
+/* A PLY of the 2 x 3 vertex grid of GRID_OFF, up to its one tristrips element, whose
+ * index list has the given count and index types ("int int"). */
+static void ply_grid_start(plyfile *f, char format, const char *list_types)
+{
+    static const double grid[6][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 2, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 }, { 2, 1, 0 } };
+    char elements[256];
+    snprintf(elements, sizeof elements, "element vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
+             "element tristrips 1\nproperty list %s vertex_indices\n", list_types);
+    ply_start(f, format, elements);
+    for (int i = 0; i < 6; i++) {
+        for (int k = 0; k < 3; k++) put_val(f, "float", grid[i][k]);
+        put_end(f);
+    }
+}
 /* Triangle strips (element tristrips): -1 restarts a strip, every second triangle
  * turns the other way, and the repeated indices that join two strips make no
  * triangle. A 3 x 2 grid of vertices, as two strips with a restart and as one joined
@@ -849,16 +864,10 @@ START_TEST(ply_tristrips)
     static plyfile f;
     static const int restart[] = { 9, 0, 3, 1, 4, -1, 1, 4, 2, 5 }, joined[] = { 10, 0, 3, 1, 4, 4, 1, 1, 4, 2, 5 };
     static const int *const strips[2] = { restart, joined };
-    static const double grid[6][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 2, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 }, { 2, 1, 0 } };
     mesh ref = load_ok("grid.off", GRID_OFF, 4);
     for (int j = 0; j < 2; j++)
         for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
-            ply_start(&f, *fmt, "element vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
-                                "element tristrips 1\nproperty list int int vertex_indices\n");
-            for (int i = 0; i < 6; i++) {
-                for (int k = 0; k < 3; k++) put_val(&f, "float", grid[i][k]);
-                put_end(&f);
-            }
+            ply_grid_start(&f, *fmt, "int int");
             for (int k = 0; k <= strips[j][0]; k++) put_val(&f, "int", strips[j][k]);
             put_end(&f);
             mesh m = ply_ok("strips.ply", &f, 4);
@@ -868,12 +877,7 @@ START_TEST(ply_tristrips)
         }
     /* In an unsigned index type the restart is its largest value (or, in ASCII, -1). */
     for (const char *fmt = PLY_FORMATS; *fmt; fmt++) {
-        ply_start(&f, *fmt, "element vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
-                            "element tristrips 1\nproperty list uchar uint vertex_indices\n");
-        for (int i = 0; i < 6; i++) {
-            for (int k = 0; k < 3; k++) put_val(&f, "float", grid[i][k]);
-            put_end(&f);
-        }
+        ply_grid_start(&f, *fmt, "uchar uint");
         put_val(&f, "uchar", 9);
         for (int k = 1; k <= 9; k++) put_val(&f, "uint", restart[k] < 0 ? 4294967295.0 : restart[k]);
         put_end(&f);
