@@ -837,7 +837,12 @@ START_TEST(ply_crlf_header)
 }
 END_TEST
 
-/* Elements in any order: faces before the vertices they use. */
+/* Triangle strips (element tristrips): -1 restarts a strip, every second triangle
+ * turns the other way, and the repeated indices that join two strips make no
+ * triangle. A 3 x 2 grid of vertices, as two strips with a restart and as one joined
+ * strip, gives the four triangles of the OFF. */
+#define GRID_OFF "OFF\n6 4 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n" \
+                 "3 0 3 1\n3 1 3 4\n3 1 4 2\n3 2 4 5\n"
 
 /* A PLY of the 2 x 3 vertex grid of GRID_OFF, up to its one tristrips element, whose
  * index list has the given count and index types ("int int"). */
@@ -853,12 +858,7 @@ static void ply_grid_start(plyfile *f, char format, const char *list_types)
         put_end(f);
     }
 }
-/* Triangle strips (element tristrips): -1 restarts a strip, every second triangle
- * turns the other way, and the repeated indices that join two strips make no
- * triangle. A 3 x 2 grid of vertices, as two strips with a restart and as one joined
- * strip, gives the four triangles of the OFF. */
-#define GRID_OFF "OFF\n6 4 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n" \
-                 "3 0 3 1\n3 1 3 4\n3 1 4 2\n3 2 4 5\n"
+
 START_TEST(ply_tristrips)
 {
     static plyfile f;
@@ -898,6 +898,7 @@ START_TEST(ply_tristrips)
 }
 END_TEST
 
+/* Elements in any order: faces before the vertices they use. */
 START_TEST(ply_faces_before_vertices)
 {
     static plyfile f;
