@@ -82,9 +82,9 @@ const char *tri_test_name(tri_test test);
 static inline float slab_limit(float tmax) { return tmax * SLAB_TMAX_PAD + SLAB_TMAX_TINY; }
 
 /* Robust slab test (Ize, JCGT 2013). Returns the entry distance, or +inf on a miss
- * of [RAY_TMIN, slab_limit(tmax)] (ray_box_entry_to: of [RAY_TMIN, limit]). Zero direction components give +-inf
- * reciprocals; an origin on a slab plane then gives 0*inf = NaN, which the
- * comparisons drop. */
+ * of [RAY_TMIN, slab_limit(tmax)] (ray_box_entry_to: of [RAY_TMIN, limit]). Zero
+ * direction components give +-inf reciprocals; an origin on a slab plane then gives
+ * 0*inf = NaN, which the comparisons drop. */
 static inline float ray_box_entry_to(const ray *r, const float bmin[3], const float bmax[3], float limit)
 {
     float t0 = RAY_TMIN, t1 = limit;
