@@ -1,6 +1,11 @@
-/* harness.c - timing: warm up, repeat, summarise. */
+/* harness.c - timing: warm up, repeat, summarise; and pinning to one CPU. */
+/* sched_setaffinity and the CPU_ macros are Linux (glibc) extensions. */
+#define _GNU_SOURCE
 #include <stdlib.h>
 #include <time.h>
+#ifdef __linux__
+#include <sched.h>
+#endif
 #include "harness.h"
 
 double now_ms(void)
@@ -47,3 +52,42 @@ timing harness_run(void (*fn)(void *ctx), void *ctx, int warmup, int reps)
     free(ms);
     return t;
 }
+
+#ifdef __linux__
+static cpu_set_t unpinned;   /* the CPUs before harness_pin */
+static int pinned = 0;
+
+int harness_pin(void)
+{
+    cpu_set_t allowed;
+    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return -1;
+    const char *want = getenv("BENCH_CPU");
+    int cpu = -1;
+    if (want && *want) {
+        char *end;
+        long c = strtol(want, &end, 10);
+        if (*end != '\0' || c < 0 || c >= CPU_SETSIZE || !CPU_ISSET((int)c, &allowed)) return -1;
+        cpu = (int)c;
+    } else {
+        for (int c = 0; c < CPU_SETSIZE && cpu < 0; c++)
+            if (CPU_ISSET(c, &allowed)) cpu = c;
+    }
+    if (cpu < 0) return -1;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (!pinned) unpinned = allowed;
+    if (sched_setaffinity(0, sizeof one, &one) != 0) return -1;
+    pinned = 1;
+    return cpu;
+}
+
+void harness_unpin(void)
+{
+    if (pinned) sched_setaffinity(0, sizeof unpinned, &unpinned);
+    pinned = 0;
+}
+#else
+int harness_pin(void) { return -1; }
+void harness_unpin(void) {}
+#endif

@@ -1,7 +1,14 @@
 /* test_common.c - the suite for common/: vector and box math here, the other parts
  * in test_common_*.c (see test_common.h). */
+/* sched_getaffinity and the CPU_ macros, for the pinning test (Linux, glibc). */
+#define _GNU_SOURCE
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#ifdef __linux__
+#include <sched.h>
+#endif
 #include "common/driver.h"
 #include "common/harness.h"
 #include "common/vec.h"
@@ -72,6 +79,45 @@ START_TEST(test_harness_median)
 }
 END_TEST
 
+/* harness_pin: to the lowest allowed CPU, or to the one BENCH_CPU names; refused,
+ * and nothing changed, for a CPU not allowed or not a number; harness_unpin gives
+ * the old set back. */
+START_TEST(test_harness_pin)
+{
+#ifdef __linux__
+    cpu_set_t before, now;
+    ck_assert_int_eq(sched_getaffinity(0, sizeof before, &before), 0);
+    int lowest = -1, highest = -1;
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, &before)) { if (lowest < 0) lowest = c; highest = c; }
+    unsetenv("BENCH_CPU");
+    ck_assert_int_eq(harness_pin(), lowest);
+    ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
+    ck_assert_int_eq(CPU_COUNT(&now), 1);
+    ck_assert(CPU_ISSET(lowest, &now));
+    harness_unpin();
+    ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
+    ck_assert(CPU_EQUAL(&now, &before));
+
+    char name[16];
+    snprintf(name, sizeof name, "%d", highest);
+    setenv("BENCH_CPU", name, 1);
+    ck_assert_int_eq(harness_pin(), highest);
+    harness_unpin();
+    static const char *const bad[] = { "99999", "-1", "1x", "cpu" };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        setenv("BENCH_CPU", bad[i], 1);
+        ck_assert_int_eq(harness_pin(), -1);
+        ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
+        ck_assert(CPU_EQUAL(&now, &before));
+    }
+    unsetenv("BENCH_CPU");
+#else
+    ck_assert_int_eq(harness_pin(), -1);
+#endif
+}
+END_TEST
+
 /* What a lesson's after_scene reads from the driver's results: a builder by name,
  * its speed from the fastest run, and a ratio against a slide's claim. */
 START_TEST(test_driver_result_helpers)
@@ -102,6 +148,7 @@ TCase *tcase_math(void)
     tcase_add_test(tc, test_minmax_drop_nan);
     tcase_add_test(tc, test_aabb_grow_union_area);
     tcase_add_test(tc, test_harness_median);
+    tcase_add_test(tc, test_harness_pin);
     tcase_add_test(tc, test_driver_result_helpers);
     return tc;
 }
