@@ -19,6 +19,11 @@
  *      AVX-512, 8 boxes per node: --embree-verbose prints the choice),
  *      and held to SSE2 ("isa=sse2", 4 boxes per node), the instruction set of our
  *      2-box test.
+ * Everything on one thread runs on one CPU (harness_pin: BENCH_CPU, else the lowest
+ * this process may use; printed at the top): on the benchmark machine the two CPUs
+ * are slowed unequally by the host's other work (harness.h), and our primary rays
+ * once ran at 0.57x Embree on the one and 0.48x on the other, with Embree 3% apart.
+ * The two-thread builds get every CPU back for their run.
  * Timings are medians of REPS rounds after a warm-up (the clock of harness.h), and in
  * each round ours and Embree's run back to back, so that a slow spell of the shared
  * machine slows both: ratios are the medians of the rounds' ratios. Every timed tree
@@ -64,8 +69,11 @@ static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 
  * (bvh_validate, and byte for byte *ref when given) and free it (not timed), so each
  * run reuses the memory of the one before. Without ref, the tree is kept in *keep.
  * Returns 0, or -1 when the build or a check fails. */
+static int pinned_cpu = -1;   /* harness_pin's answer in main */
+
 static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh *ref, bvh *keep)
 {
+    if (threads > 1 && pinned_cpu >= 0) harness_unpin();
     binned_options o = timed_build;
     o.threads = threads;
     char err[256];
@@ -81,6 +89,7 @@ static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh 
     if (ref && !bvh_equal(&b, ref)) { fprintf(stderr, "the builds differ (%d threads)\n", threads); rc = -1; }
     if (ref) bvh_free(&b);
     else *keep = b;
+    if (threads > 1 && pinned_cpu >= 0) harness_pin();
     return rc;
 }
 
@@ -490,6 +499,14 @@ int main(int argc, char **argv)
     }
     if (NSCENES == 0)
         for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
+    pinned_cpu = harness_pin();
+    const char *want = getenv("BENCH_CPU");
+    if (pinned_cpu < 0 && want && *want) {
+        fprintf(stderr, "BENCH_CPU=%s: not a CPU this process may run on\n", want);
+        return 1;
+    }
+    if (pinned_cpu >= 0) printf("single-thread timings on CPU %d (BENCH_CPU=N picks another)\n", pinned_cpu);
+    else printf("single-thread timings not pinned to a CPU (not supported here)\n");
 #ifdef HAVE_EMBREE
     /* Embree picks its kernels at run time from what the processor has; the second
      * device is held to SSE2, the instruction set of our traversal (pair_entry). An
