@@ -22,7 +22,7 @@
  * Everything on one thread runs on one CPU (harness_pin: BENCH_CPU, else the lowest
  * this process may use; printed at the top): on the benchmark machine the two CPUs
  * are slowed unequally by the host's other work (harness.h), and our primary rays
- * once ran at 0.57x Embree on the one and 0.48x on the other, with Embree 3% apart.
+ * once ran at 0.57x Embree on the one and 0.48x on the other, Embree's 3.5% apart.
  * The two-thread builds get every CPU back for their run.
  * Timings are medians of REPS rounds after a warm-up (the clock of harness.h), and in
  * each round ours and Embree's run back to back, so that a slow spell of the shared
@@ -64,13 +64,14 @@ static const binned_options timed_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 }
 /* The tree traversal runs on: the better one, fixed K. */
 static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
+static int pinned_cpu = -1;   /* harness_pin's answer in main: the CPU, or -1 */
+
 /* One build of ours, the way an application that rebuilds would run it: build and
  * bvh_finish (timed: Embree's commit also lays out its leaves), then check the tree
  * (bvh_validate, and byte for byte *ref when given) and free it (not timed), so each
  * run reuses the memory of the one before. Without ref, the tree is kept in *keep.
+ * A build on more than one thread gets every CPU back for its run (pinned_cpu).
  * Returns 0, or -1 when the build or a check fails. */
-static int pinned_cpu = -1;   /* harness_pin's answer in main */
-
 static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh *ref, bvh *keep)
 {
     if (threads > 1 && pinned_cpu >= 0) harness_unpin();
@@ -503,10 +504,10 @@ int main(int argc, char **argv)
     const char *want = getenv("BENCH_CPU");
     if (pinned_cpu < 0 && want && *want) {
         fprintf(stderr, "BENCH_CPU=%s: not a CPU this process may run on\n", want);
-        return 1;
+        return 2;
     }
     if (pinned_cpu >= 0) printf("single-thread timings on CPU %d (BENCH_CPU=N picks another)\n", pinned_cpu);
-    else printf("single-thread timings not pinned to a CPU (not supported here)\n");
+    else printf("single-thread timings not pinned to a CPU (harness_pin: not Linux, or refused)\n");
 #ifdef HAVE_EMBREE
     /* Embree picks its kernels at run time from what the processor has; the second
      * device is held to SSE2, the instruction set of our traversal (pair_entry). An
