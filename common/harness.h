@@ -13,14 +13,15 @@ double harness_median(double *v, int n);
 
 /* Single-thread timings on one CPU. The benchmark machine is a VM whose two CPUs
  * are slowed unequally by other work on the host, and which one is slower changes
- * over time (a pointer chase over 512 KB, measured: 5.0 ns per load on CPU 0 and
- * 7.8 on CPU 1 one hour, 8.5 and 5.6 the next). A process the scheduler moves
- * between them mid-run changes speed by up to a fifth; pinned, the peers it is
- * compared with at least share its CPU. harness_pin moves the calling thread to one
- * CPU: the one BENCH_CPU names, else the lowest it may run on. It returns that CPU,
- * or -1 where it cannot (not Linux, or refused), and then changes nothing.
- * harness_unpin gives back every CPU the thread had, for threaded work (threads
- * inherit the pinning). */
+ * over time (a pointer chase over 512 KB, measured: 5.2 ns per load on CPU 0 and
+ * 8.4 on CPU 1, and minutes later 8.5 and 5.6). The same traversal ran up to a
+ * fifth slower on the one than on the other; pinned, a run cannot be moved between
+ * them midway, and the peers it is compared with share its CPU. harness_pin moves
+ * the calling thread to one CPU: the one BENCH_CPU names, else the lowest it may run
+ * on. It returns that CPU, or -1 where it cannot (not Linux, a BENCH_CPU that is not
+ * an allowed CPU's number, or refused), and then changes nothing. harness_unpin
+ * gives back every CPU the thread had, for threaded work (threads inherit the
+ * pinning); without a pinning it does nothing. */
 int harness_pin(void);
 void harness_unpin(void);
 

@@ -74,7 +74,7 @@ static int pinned_cpu = -1;   /* harness_pin's answer in main: the CPU, or -1 */
  * Returns 0, or -1 when the build or a check fails. */
 static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh *ref, bvh *keep)
 {
-    if (threads > 1 && pinned_cpu >= 0) harness_unpin();
+    if (threads > 1) harness_unpin();
     binned_options o = timed_build;
     o.threads = threads;
     char err[256];
@@ -503,7 +503,7 @@ int main(int argc, char **argv)
     pinned_cpu = harness_pin();
     const char *want = getenv("BENCH_CPU");
     if (pinned_cpu < 0 && want && *want) {
-        fprintf(stderr, "BENCH_CPU=%s: not a CPU this process may run on\n", want);
+        fprintf(stderr, "BENCH_CPU=%s: cannot run there (not the number of a CPU this process may use, or refused)\n", want);
         return 2;
     }
     if (pinned_cpu >= 0) printf("single-thread timings on CPU %d (BENCH_CPU=N picks another)\n", pinned_cpu);
