@@ -1,6 +1,7 @@
 /* harness.c - timing: warm up, repeat, summarise; and pinning to one CPU. */
 /* sched_setaffinity and the CPU_ macros are Linux (glibc) extensions. */
 #define _GNU_SOURCE
+#include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 #ifdef __linux__
@@ -91,3 +92,17 @@ void harness_unpin(void)
 int harness_pin(void) { return -1; }
 void harness_unpin(void) {}
 #endif
+
+int harness_pin_bench(const char *bench)
+{
+    int cpu = harness_pin();
+    const char *want = getenv("BENCH_CPU");
+    if (cpu < 0 && want && *want) {
+        fprintf(stderr, "%s: BENCH_CPU=%s: cannot run there (not the number of a CPU this process may use, "
+                        "or refused)\n", bench, want);
+        return -2;
+    }
+    if (cpu >= 0) printf("single-thread timings on CPU %d (BENCH_CPU=N picks another)\n", cpu);
+    else printf("single-thread timings not pinned to a CPU (harness_pin: not Linux, or refused)\n");
+    return cpu;
+}

@@ -24,6 +24,10 @@ double harness_median(double *v, int n);
  * pinning); without a pinning it does nothing. */
 int harness_pin(void);
 void harness_unpin(void);
+/* A benchmark's start: harness_pin, and a line on stdout saying which CPU (or that
+ * none). A BENCH_CPU it cannot use is reported on stderr, naming `bench`, and gives
+ * -2: the benchmark should stop (exit 2), as on other bad input. */
+int harness_pin_bench(const char *bench);
 
 typedef struct { double min_ms, median_ms, max_ms; int reps; } timing;
 

@@ -111,7 +111,13 @@ START_TEST(test_harness_pin)
         ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
         ck_assert(CPU_EQUAL(&now, &before));
     }
+    /* The benchmarks' start stops them (-2) on a bad BENCH_CPU, and pins otherwise. */
+    ck_assert_int_eq(harness_pin_bench("test_harness_pin"), -2);
+    ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
+    ck_assert(CPU_EQUAL(&now, &before));
     unsetenv("BENCH_CPU");
+    ck_assert_int_eq(harness_pin_bench("test_harness_pin"), lowest);
+    harness_unpin();
 #else
     ck_assert_int_eq(harness_pin(), -1);
 #endif

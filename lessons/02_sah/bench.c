@@ -9,6 +9,8 @@
  *      the sweep's about 2x, and both must build the same tree.
  * Every timed tree is checked with bvh_validate, and all repetitions of a build must
  * give the same tree, byte for byte.
+ * All of it runs on one CPU (harness_pin_bench: BENCH_CPU, else the lowest this
+ * process may use), printed at the top; harness.h says why.
  * Run:     make bench     (or build/bench_02_sah after make)
  * Slides:  12 (3(N-1) candidates), 14 (greedy SAH), 28 (3N log N evaluations). */
 #include <stdio.h>
@@ -68,6 +70,7 @@ static void free_trees(timed_build *t, int keep_first)
 
 int main(void)
 {
+    if (harness_pin_bench("bench_02_sah") == -2) return 2;
     static const median_options median = { SPLIT_MEDIAN, 1 };
     static const sweep_options sweep = { { 1.0f, 1.0f }, 0, NULL, NULL };
     static const sweep_options naive = { { 1.0f, 1.0f }, 1, NULL, NULL };

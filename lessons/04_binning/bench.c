@@ -500,14 +500,8 @@ int main(int argc, char **argv)
     }
     if (NSCENES == 0)
         for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
-    pinned_cpu = harness_pin();
-    const char *want = getenv("BENCH_CPU");
-    if (pinned_cpu < 0 && want && *want) {
-        fprintf(stderr, "BENCH_CPU=%s: cannot run there (not the number of a CPU this process may use, or refused)\n", want);
-        return 2;
-    }
-    if (pinned_cpu >= 0) printf("single-thread timings on CPU %d (BENCH_CPU=N picks another)\n", pinned_cpu);
-    else printf("single-thread timings not pinned to a CPU (harness_pin: not Linux, or refused)\n");
+    pinned_cpu = harness_pin_bench("bench_04_binning");
+    if (pinned_cpu == -2) return 2;
 #ifdef HAVE_EMBREE
     /* Embree picks its kernels at run time from what the processor has; the second
      * device is held to SSE2, the instruction set of our traversal (pair_entry). An
