@@ -17,7 +17,7 @@ typedef struct { vec3 v0, v1, v2; } tri;
 
 typedef struct {
     tri *tris;
-    vec3 *centroids;   /* centroids[i] = (v0 + v1 + v2) / 3 of tris[i] */
+    vec3 *centroids;   /* centroids[i]: the centre of tris[i]'s bounding box (mesh.c) */
     uint32_t count;
 } mesh;
 

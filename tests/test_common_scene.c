@@ -179,14 +179,10 @@ START_TEST(test_builtin_defaults)
             ck_assert_uint_eq(m.count, b->default_count);
         }
         ck_assert_msg(all_finite(&m), "%s has a non-finite vertex", b->name);
-        /* The generator filled the centroids: the mean of the vertices, summed in
-         * double (written out here, not through mesh_update_centroids). */
+        /* The generator filled the centroids (test_util.c writes them out). */
         for (uint32_t i = 0; i < m.count; i += 1 + m.count / 1000) {
-            const tri *t = &m.tris[i];
-            float cx = (float)(((double)t->v0.x + t->v1.x + t->v2.x) / 3.0);
-            float cy = (float)(((double)t->v0.y + t->v1.y + t->v2.y) / 3.0);
-            float cz = (float)(((double)t->v0.z + t->v1.z + t->v2.z) / 3.0);
-            ck_assert_msg(m.centroids[i].x == cx && m.centroids[i].y == cy && m.centroids[i].z == cz,
+            vec3 c = expected_centroid(&m.tris[i]);
+            ck_assert_msg(m.centroids[i].x == c.x && m.centroids[i].y == c.y && m.centroids[i].z == c.z,
                           "%s: centroid %u", b->name, i);
         }
         mesh_free(&m);

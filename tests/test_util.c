@@ -104,3 +104,19 @@ unsigned long bvh_differ_from_brute(const bvh *b, const mesh *m, tri_test test, 
         for (int x = 0; x < 32; x++) bad += check_ray(b, m, test, camera_ray(&cb, x, y));
     return bad;
 }
+
+static float box_centre(float a, float b, float c)
+{
+    double lo = a, hi = a;
+    if (b < lo) lo = b;
+    if (c < lo) lo = c;
+    if (b > hi) hi = b;
+    if (c > hi) hi = c;
+    return (float)((lo + hi) / 2.0);
+}
+
+vec3 expected_centroid(const tri *t)
+{
+    return v3(box_centre(t->v0.x, t->v1.x, t->v2.x), box_centre(t->v0.y, t->v1.y, t->v2.y),
+              box_centre(t->v0.z, t->v1.z, t->v2.z));
+}

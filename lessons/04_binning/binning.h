@@ -17,13 +17,14 @@
 
 #define BINS_MIN 2
 #define BINS_MAX 256
-/* The default bin count, the trade-off measured by build/04_binning --all (main.c
- * prints the curve and the pick): over the lesson's scenes the SAH excess over the
- * full sweep is about 3.6% with 8 bins, 2.0% with 16, 1.1% with 32 and 0.6% with 64,
- * while the build takes about 1.06x, 1.08x, 1.20x and 1.26x the time of the fastest
- * K: binning and partitioning cost per triangle, the sweep per bin. With 32 bins the
- * four real meshes were within 1.0% of Embree's tree (make bench, 1.005-1.010), and
- * with the adaptive count the bench now times (node_bins) within 1.5% (1.008-1.015). */
+/* The default bin count. build/04_binning --all prints the curve and the pick of
+ * its rule (the fewest bins within 1.5% of the full sweep's SAH, on average over the
+ * lesson's scenes): 1.8% with 8 bins, 0.9% with 16, 0.5% with 32 and 0.2% with 64,
+ * at 1.05x, 1.07x, 1.09x and 1.15x the build time of the fastest K (2026-12-18, box
+ * centres as centroids: mesh.c). The rule picks 16; the default stays 32 for the
+ * bench's bar of 2% from Embree's tree on meshes it has not seen: on 15 real meshes
+ * the adaptive count (node_bins) from 32 gave 0.988-1.011 of Embree's SAH, from 16
+ * up to 1.015 (0.3-1.4% worse per mesh), for a build a few % faster. */
 #define BINS_DEFAULT 32
 #define THREADS_MAX 16
 /* Meshes smaller than this build on one thread whatever is asked: starting threads
@@ -48,7 +49,8 @@ typedef struct {
  * median of 4 alternating runs of best-of-15 builds, on the bunny and the elephant;
  * SAH on the four real meshes): 4 + n/20 builds 12% faster, at +1.6% to +2.3% SAH;
  * 4 + n/5 (this one) 6-7% faster, at +0.3% to +0.5%; 8 + n/4 2% faster, at +0.1%
- * (bunny and dragon). */
+ * (bunny and dragon). These were measured with the vertices' mean as centroids, the
+ * rule before 2026-12-18 (mesh.c). */
 static inline int node_bins(int k, int adaptive, uint32_t n)
 {
     uint32_t a = 4 + n / 5;
@@ -147,7 +149,7 @@ static inline double half_area(const box4 *b)
  * order: refs[i] describes triangle tri_idx[i]. */
 typedef struct {
     box4 box;             /* the triangle's bounds */
-    float c[4];           /* its centroid, the mesh's (v0 + v1 + v2) / 3; c[3] = 0 */
+    float c[4];           /* its centroid, the mesh's (its box's centre); c[3] = 0 */
 } prim_ref;
 
 /* The bins of all three axes of one node. */
