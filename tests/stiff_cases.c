@@ -711,8 +711,8 @@ static int make_deep(stiff_input *in, int variant)
  * triangles of size 1e37. Variant 2: centroids a few subnormal ulps apart, where
  * K / extent overflows float. Expected: every build succeeds with finite boxes and
  * SAH, hits equal brute force. Variant 3: triangles at x = FLT_MAX whose vertices
- * are finite (the loaders accept them) and whose vertex sum overflows float (the
- * centroid is summed in double, so it stays finite): a builder may refuse (-1 and a
+ * are finite (the loaders accept them) and whose sums overflow float (the centroid,
+ * their box's centre, is halved in double, so it stays finite): a builder may refuse (-1 and a
  * message) or build a correct tree. Aimed at lesson 04's binning; every builder
  * runs it. */
 static int make_binning(stiff_input *in, int variant)
@@ -748,7 +748,7 @@ static int make_binning(stiff_input *in, int variant)
             tl_push(&l, perm(k, y, z, big), perm(k, -y, z, -big), perm(k, y, -z, rng_range(&g, -1e37f, 1e37f)));
         }
     } else if (variant == 3) {
-        /* Finite vertices whose float sum overflows (the centroid is formed in double). */
+        /* Finite vertices whose float sums overflow (the centroid is formed in double). */
         for (int i = 0; i < 100; i++) {
             vec3 c = rnd_box(&g, v3(-1, -1, -1), v3(1, 1, 1));
             tl_push(&l, c, v3_add(c, v3(0.1f, 0, 0)), v3_add(c, v3(0, 0.1f, 0.05f)));

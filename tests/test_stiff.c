@@ -208,7 +208,7 @@ END_TEST
 
 /* The largest finite float loads (the loaders accept every finite float), and a
  * triangle of three such vertices keeps a finite centroid: mesh_update_centroids
- * sums in double. The case "binning" (variant "centroid overflows") builds such a
+ * halves its box in double. The case "binning" (variant "centroid overflows") builds such a
  * mesh in code; here it comes from a file, and every builder must refuse it with a
  * message or build a valid tree. */
 START_TEST(test_flt_max_file)

@@ -126,8 +126,8 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
 
 /* The pick: the fewest bins whose tree is on average within 1.5% of the full
  * sweep's. Why 1.5%: the issue's bar is 2% of Embree's tree, and Embree's own is
- * 0.35-0.71% above the sweep's on the real meshes (Embree's SAH from `make bench`,
- * the sweep's from `build/04_binning --all`). Fewer bins save little:
+ * 1.1-2.1% above the sweep's on the real meshes (2026-12-18, box centres as
+ * centroids; Embree's SAH from `make bench`, the sweep's from `build/04_binning --all`). Fewer bins save little:
  * binning and partitioning cost per triangle, not per bin, so halving K saves a few
  * percent of build time while the excess nearly doubles. */
 #define PICK_EXCESS 1.5
@@ -159,7 +159,7 @@ static void summary(void)
         printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, at %.2fx.",
                adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), across[NK].excess_sum / across[NK].n,
                across[NK].time_sum / across[NK].n);
-    printf("\nThe bar is 2%% of Embree's tree, which was 0.35-0.71%% above the sweep's on the real meshes\n"
+    printf("\nThe bar is 2%% of Embree's tree, which was 1.1-2.1%% above the sweep's on the real meshes\n"
            "(Embree's SAH as `make bench` prints it).\n"
            "BINS_DEFAULT is %d%s.\n", BINS_DEFAULT,
            bins_of[pick] == BINS_DEFAULT ? " (the same)" : " (different on these scenes: see binning.h)");
