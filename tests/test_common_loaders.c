@@ -1347,6 +1347,10 @@ END_TEST
 TCase *tcase_loaders(void)
 {
     TCase *tc = tcase_create("loaders");
+    /* check's default of 4 s per test is too short for ply_many_triangles under
+     * SANITIZE=1 while another job shares the two CPUs: it timed out so in a
+     * fresh-clone .ci/run (2026-12-18). The limit is there to catch hangs. */
+    tcase_set_timeout(tc, 60);
     tcase_add_test(tc, obj_triangle);
     tcase_add_test(tc, obj_face_forms);
     tcase_add_test(tc, obj_negative_indices);
