@@ -712,8 +712,8 @@ static int make_deep(stiff_input *in, int variant)
  * K / extent overflows float. Expected: every build succeeds with finite boxes and
  * SAH, hits equal brute force. Variant 3: triangles at x = FLT_MAX whose vertices
  * are finite (the loaders accept them) and whose sums overflow float (the centroid,
- * their box's centre, is halved in double, so it stays finite): a builder may refuse (-1 and a
- * message) or build a correct tree. Aimed at lesson 04's binning; every builder
+ * their box's centre, is halved in double, so it stays finite): a builder may
+ * refuse (-1 and a message) or build a correct tree. Aimed at lesson 04's binning; every builder
  * runs it. */
 static int make_binning(stiff_input *in, int variant)
 {

@@ -208,9 +208,9 @@ END_TEST
 
 /* The largest finite float loads (the loaders accept every finite float), and a
  * triangle of three such vertices keeps a finite centroid: mesh_update_centroids
- * halves its box in double. The case "binning" (variant "centroid overflows") builds such a
- * mesh in code; here it comes from a file, and every builder must refuse it with a
- * message or build a valid tree. */
+ * halves its box in double. The case "binning" (variant "centroid overflows")
+ * builds such a mesh in code; here it comes from a file, and every builder must
+ * refuse it with a message or build a valid tree. */
 START_TEST(test_flt_max_file)
 {
     const char *path = write_temp_text("max.tri", "0 0 0 1 0 0 0 1 0\n"

@@ -303,10 +303,12 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
     if (threads > 1) refs_make_threads(m, refs, b->tri_idx, threads, &bounds, &root.cb);
     else refs_make(m, refs, b->tri_idx, 0, n, &bounds, &root.cb);
     for (int a = 0; a < 3; a++)
-        if (n > 0 && !(isfinite(root.cb.lo[a]) && isfinite(root.cb.hi[a]))) {   /* centroids not from these vertices */
+        /* Box centres of finite vertices are finite: only centroids left over from
+         * other vertices (no mesh_update_centroids after a change) can fail here. */
+        if (n > 0 && !(isfinite(root.cb.lo[a]) && isfinite(root.cb.hi[a]))) {
             bvh_free(b);
             free(refs);
-            snprintf(err, errlen, "a triangle's centroid is not finite (the mesh's centroids are out of date: mesh_update_centroids)");
+            snprintf(err, errlen, "a triangle's centroid is not finite (out of date: see mesh_update_centroids)");
             return -1;
         }
     bvh_node *r = &b->nodes[0];

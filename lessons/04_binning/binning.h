@@ -24,7 +24,8 @@
  * centres as centroids: mesh.c). The rule picks 16; the default stays 32 for the
  * bench's bar of 2% from Embree's tree on meshes it has not seen: on 15 real meshes
  * the adaptive count (node_bins) from 32 gave 0.988-1.011 of Embree's SAH, from 16
- * up to 1.015 (0.3-1.4% worse per mesh), for a build a few % faster. */
+ * up to 1.015 (0.3-1.4% worse per mesh), for a build about 2% faster (the curve's
+ * 1.07x against 1.09x). */
 #define BINS_DEFAULT 32
 #define THREADS_MAX 16
 /* Meshes smaller than this build on one thread whatever is asked: starting threads

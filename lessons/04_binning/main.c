@@ -127,9 +127,10 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
 /* The pick: the fewest bins whose tree is on average within 1.5% of the full
  * sweep's. Why 1.5%: the issue's bar is 2% of Embree's tree, and Embree's own is
  * 1.1-2.1% above the sweep's on the real meshes (2026-12-18, box centres as
- * centroids; Embree's SAH from `make bench`, the sweep's from `build/04_binning --all`). Fewer bins save little:
- * binning and partitioning cost per triangle, not per bin, so halving K saves a few
- * percent of build time while the excess nearly doubles. */
+ * centroids; Embree's SAH from `make bench`, the sweep's from `build/04_binning
+ * --all`). Fewer bins save little: binning and partitioning cost per triangle, not
+ * per bin, so halving K saves a few percent of build time while the excess nearly
+ * doubles. */
 #define PICK_EXCESS 1.5
 static void summary(void)
 {
