@@ -64,6 +64,20 @@ static const binned_options timed_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 }
 /* The tree traversal runs on: the better one, fixed K. */
 static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
+/* A scene's name in the tables: a file's name without folder and extension, a
+ * built-in's without ":COUNT:SEED", cut to the column's width. */
+#define TAG_WIDTH 15
+static void scene_tag(const char *spec, char tag[TAG_WIDTH + 1])
+{
+    const char *name = strrchr(spec, '/') ? strrchr(spec, '/') + 1 : spec;
+    size_t n = strcspn(name, ":");
+    const char *dot = strrchr(name, '.');
+    if (dot && dot > name && (size_t)(dot - name) < n) n = (size_t)(dot - name);
+    if (n > TAG_WIDTH) n = TAG_WIDTH;
+    memcpy(tag, name, n);
+    tag[n] = '\0';
+}
+
 static int pinned_cpu = -1;   /* harness_pin's answer in main: the CPU, or -1 */
 
 /* One build of ours, the way an application that rebuilds would run it: build and
@@ -471,7 +485,7 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
 #endif
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
-    printf("%-10s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
+    printf("%-15s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
            mrays_per_s((double)n, t.ours_mt));
     if (theirs) printf("%8.2f %7.2f %7.2f ", mrays_per_s((double)n, t.theirs), t.wt_ratio, t.mt_ratio);
     else printf("%8s %7s %7s ", "-", "-", "-");
@@ -523,7 +537,7 @@ int main(int argc, char **argv)
     printf("binned build: K = %d bins, adaptive (min(K, 4 + N/5) at a node of N), SAH termination (lesson 03),\n"
            "C_trav = C_isect = 1; median of %d rounds after a warm-up; in each round ours on one thread, ours on two\n"
            "and Embree's run back to back; the ratios are the medians of the rounds' ratios\n\n", BINS_DEFAULT, REPS);
-    printf("%-10s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s\n", "scene", "tris", "ours ms", "Mtri/s",
+    printf("%-15s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s\n", "scene", "tris", "ours ms", "Mtri/s",
            "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri");
     struct { scene s; bvh tree; int ok; } all[MAX_SCENES];
     for (int si = 0; si < NSCENES; si++) {
@@ -550,16 +564,15 @@ int main(int argc, char **argv)
         double sah = bvh_sah_cost(&all[si].tree, SAH_DEFAULT);
         double per_tri = (double)build_binned_peak_bytes(m->count, 1) / m->count;
         double ours_mtri = m->count / (t.one.wall * 1e3);
-        char tag[32];
-        snprintf(tag, sizeof tag, "%s", scenes[si]);
-        if (strchr(tag, ':')) *strchr(tag, ':') = 0;
+        char tag[TAG_WIDTH + 1];
+        scene_tag(scenes[si], tag);
 #ifdef HAVE_EMBREE
         double esah = embree_sah(dev, m);
-        printf("%-10s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f\n", tag, m->count,
+        printf("%-15s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f\n", tag, m->count,
                t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall, t.ratio_cpu, sah,
                esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri);
 #else
-        printf("%-10s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f\n", tag, m->count, t.one.wall,
+        printf("%-15s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f\n", tag, m->count, t.one.wall,
                ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri);
 #endif
         fflush(stdout);
@@ -593,15 +606,14 @@ int main(int argc, char **argv)
            "median of the rounds' speed ratios; emb-sse2, wt/sse2: Embree held to SSE2 (device\n"
            "\"threads=1,isa=sse2\"), our instruction set):\n",
            BINS_DEFAULT, TRACE_ROUNDS);
-    printf("%-10s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
+    printf("%-15s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
            "tri/r", "ours-wt", "ours-mt", "embree", "wt/emb", "mt/emb", "emb-sse2", "wt/sse2", "disagree", "checked",
            "wt wr/gr", "mt wr/gr", "emb wr/gr");
     for (int si = 0; si < NSCENES; si++) {
         if (!all[si].ok) continue;
         const mesh *m = &all[si].s.mesh;
-        char tag[32];
-        snprintf(tag, sizeof tag, "%s", scenes[si]);
-        if (strchr(tag, ':')) *strchr(tag, ':') = 0;
+        char tag[TAG_WIDTH + 1];
+        scene_tag(scenes[si], tag);
         ray_in *prim = primary_rays(m, 1024, 1024), *rnd = random_rays(m, 1000000, 99);
         const void *emb = NULL, *emb_sse2 = NULL;
 #ifdef HAVE_EMBREE
