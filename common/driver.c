@@ -88,17 +88,6 @@ static int parse_levels(const char *s, int *lo, int *hi)
     return 0;
 }
 
-/* A short name for output files: "scenes/bunny.scene" -> "bunny". */
-static void scene_tag(const char *spec, char *out, size_t n)
-{
-    const char *base = strrchr(spec, '/');
-    base = base ? base + 1 : spec;
-    size_t k = 0;
-    for (; *base && *base != '.' && k + 1 < n; base++)
-        out[k++] = (isalnum((unsigned char)*base) || *base == '-') ? *base : '_';
-    out[k] = 0;
-}
-
 /* --- one builder on one scene ------------------------------------------- */
 
 typedef struct {

@@ -455,3 +455,13 @@ void scene_free(scene *s)
     mesh_free(&s->mesh);
     memset(s, 0, sizeof *s);
 }
+
+void scene_tag(const char *spec, char *out, size_t n)
+{
+    const char *base = strrchr(spec, '/');
+    base = base ? base + 1 : spec;
+    size_t k = 0;
+    for (; *base && *base != '.' && k + 1 < n; base++)
+        out[k++] = (isalnum((unsigned char)*base) || *base == '-') ? *base : '_';
+    out[k] = 0;
+}

@@ -59,5 +59,8 @@ typedef struct { const char *name, *file; } cached_mesh;
 extern const cached_mesh cached_meshes[];    /* terminated by {NULL} */
 /* Where the cache is: $PBVH_CACHE, else scenes/cache under the source tree. */
 const char *scene_cache_dir(void);
+/* A short name for output files and tables, at most n-1 characters:
+ * "scenes/bunny.scene" -> "bunny", "sphere:2000:3" -> "sphere_2000_3". */
+void scene_tag(const char *spec, char *out, size_t n);
 
 #endif

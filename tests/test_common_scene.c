@@ -437,6 +437,22 @@ START_TEST(test_spec_builtins)
 }
 END_TEST
 
+/* Short names for files and tables: folder and extension dropped, other characters
+ * made safe, cut to the buffer. */
+START_TEST(test_scene_tag)
+{
+    char t[32];
+    scene_tag("scenes/bunny.scene", t, sizeof t);
+    ck_assert_str_eq(t, "bunny");
+    scene_tag("/a/b.c/mannequin-devil.off", t, sizeof t);
+    ck_assert_str_eq(t, "mannequin-devil");
+    scene_tag("sphere:2000:3", t, sizeof t);
+    ck_assert_str_eq(t, "sphere_2000_3");
+    scene_tag("sphere:2000:3", t, 5);
+    ck_assert_str_eq(t, "sphe");
+}
+END_TEST
+
 START_TEST(test_spec_errors)
 {
     ASSERT_LOAD_FAILS("sphere:abc", "sphere:abc");
@@ -742,6 +758,7 @@ TCase *tcase_scene(void)
     tcase_add_test(tc, test_terrain_shape);
     tcase_add_test(tc, test_identical_and_single);
     tcase_add_test(tc, test_spec_builtins);
+    tcase_add_test(tc, test_scene_tag);
     tcase_add_test(tc, test_spec_errors);
     tcase_add_test(tc, test_spec_name_truncated);
     tcase_add_test(tc, test_spec_mesh_file);

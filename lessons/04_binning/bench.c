@@ -19,7 +19,7 @@
  *      AVX-512, 8 boxes per node: --embree-verbose prints the choice),
  *      and held to SSE2 ("isa=sse2", 4 boxes per node), the instruction set of our
  *      2-box test.
- * Everything on one thread runs on one CPU (harness_pin: BENCH_CPU, else the lowest
+ * Everything on one thread runs on one CPU (harness_pin_bench: BENCH_CPU, else the lowest
  * this process may use; printed at the top): on the benchmark machine the two CPUs
  * are slowed unequally by the host's other work (harness.h), and our primary rays
  * once ran at 0.57x Embree on the one and 0.48x on the other, Embree's 3.5% apart.
@@ -64,19 +64,8 @@ static const binned_options timed_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 }
 /* The tree traversal runs on: the better one, fixed K. */
 static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
-/* A scene's name in the tables: a file's name without folder and extension, a
- * built-in's without ":COUNT:SEED", cut to the column's width. */
+/* The first column of the tables: scene_tag's short name, cut to 15 characters. */
 #define TAG_WIDTH 15
-static void scene_tag(const char *spec, char tag[TAG_WIDTH + 1])
-{
-    const char *name = strrchr(spec, '/') ? strrchr(spec, '/') + 1 : spec;
-    size_t n = strcspn(name, ":");
-    const char *dot = strrchr(name, '.');
-    if (dot && dot > name && (size_t)(dot - name) < n) n = (size_t)(dot - name);
-    if (n > TAG_WIDTH) n = TAG_WIDTH;
-    memcpy(tag, name, n);
-    tag[n] = '\0';
-}
 
 static int pinned_cpu = -1;   /* harness_pin's answer in main: the CPU, or -1 */
 
@@ -565,7 +554,7 @@ int main(int argc, char **argv)
         double per_tri = (double)build_binned_peak_bytes(m->count, 1) / m->count;
         double ours_mtri = m->count / (t.one.wall * 1e3);
         char tag[TAG_WIDTH + 1];
-        scene_tag(scenes[si], tag);
+        scene_tag(scenes[si], tag, sizeof tag);
 #ifdef HAVE_EMBREE
         double esah = embree_sah(dev, m);
         printf("%-15s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f\n", tag, m->count,
@@ -613,7 +602,7 @@ int main(int argc, char **argv)
         if (!all[si].ok) continue;
         const mesh *m = &all[si].s.mesh;
         char tag[TAG_WIDTH + 1];
-        scene_tag(scenes[si], tag);
+        scene_tag(scenes[si], tag, sizeof tag);
         ray_in *prim = primary_rays(m, 1024, 1024), *rnd = random_rays(m, 1000000, 99);
         const void *emb = NULL, *emb_sse2 = NULL;
 #ifdef HAVE_EMBREE
