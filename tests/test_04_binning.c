@@ -500,6 +500,55 @@ START_TEST(test_deterministic_and_sah_terminated)
 }
 END_TEST
 
+/* binned_split_task decides a node of two triangles without bins: the one split
+ * there is, or a leaf. Over two-triangle meshes that touch, overlap, lie apart,
+ * coincide or share a centroid, the build must decide as binned_best_split and
+ * lesson 03's rule do, with the children binned_best_split gives. */
+START_TEST(test_two_triangle_nodes_decided_as_the_bins_would)
+{
+    static bin_set bins;
+    bin_set_clear(&bins);
+    rng g = rng_seed(2024);
+    int splits = 0, leaves = 0;
+    for (int i = 0; i < 2000; i++) {
+        mesh m;
+        ck_assert_int_eq(mesh_alloc(&m, 2), 0);
+        float gap = i % 4 == 0 ? 0.0f : rng_range(&g, -1.0f, 3.0f);   /* apart when > 0 */
+        for (int t = 0; t < 2; t++) {
+            vec3 *v = &m.tris[t].v0;
+            for (int c = 0; c < 3; c++)
+                v[c] = v3(rng_range(&g, 0, 1) + (float)t * gap, rng_range(&g, 0, 1), rng_range(&g, 0, 1));
+        }
+        if (i % 50 == 1) m.tris[1] = m.tris[0];                         /* the same triangle twice */
+        if (i % 50 == 2) { m.tris[1] = m.tris[0]; m.tris[1].v1 = m.tris[0].v2; m.tris[1].v2 = m.tris[0].v1; }
+        mesh_update_centroids(&m);
+        uint32_t idx[2];
+        prim_ref refs[2];
+        box4 bounds, cb;
+        refs_make(&m, refs, idx, 0, 2, &bounds, &cb);
+        binned_split want = binned_best_split(refs, 2, half_area(&bounds), &cb, 4, SAH_DEFAULT, &bins);
+        int split = half_area(&bounds) > 0.0 && sah_split_worth_it(SAH_DEFAULT, &want.s, 2);
+        binned_options o = { SAH_DEFAULT, 32, 1, 1 };
+        bvh b;
+        char err[256];
+        ck_assert_int_eq(build_binned(&b, &m, &o, err, sizeof err), 0);
+        ck_assert_msg((b.nodes[0].tri_count == 0) == split, "mesh %d: split %d, the bins say %d", i,
+                      b.nodes[0].tri_count == 0, split);
+        if (split) {
+            const bvh_node *l = &b.nodes[b.nodes[0].left_first];
+            ck_assert(memcmp(l[0].bmin, want.left.lo, 12) == 0 && memcmp(l[0].bmax, want.left.hi, 12) == 0);
+            ck_assert(memcmp(l[1].bmin, want.right.lo, 12) == 0 && memcmp(l[1].bmax, want.right.hi, 12) == 0);
+        }
+        splits += split;
+        leaves += !split;
+        bvh_free(&b);
+        mesh_free(&m);
+    }
+    /* Both answers must have come up often enough to mean something. */
+    ck_assert_msg(splits > 200 && leaves > 200, "splits %d, leaves %d", splits, leaves);
+}
+END_TEST
+
 START_TEST(test_refuses_bad_input)
 {
     mesh m;
@@ -539,6 +588,7 @@ int main(void)
     tcase_add_test(tc, test_node_bins);
     tcase_add_test(tc, test_adaptive_changes_only_small_nodes);
     tcase_add_test(tc, test_deterministic_and_sah_terminated);
+    tcase_add_test(tc, test_two_triangle_nodes_decided_as_the_bins_would);
     tcase_add_test(tc, test_refuses_bad_input);
     suite_add_tcase(s, tc);
     return run_suite(s);

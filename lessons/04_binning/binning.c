@@ -223,6 +223,14 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     box4 box = { { n->bmin[0], n->bmin[1], n->bmin[2], 0.0f }, { n->bmax[0], n->bmax[1], n->bmax[2], 0.0f } };
     double area = half_area(&box);
     if (!(area > 0.0)) return 0;
+    /* Two triangles allow one split only, one triangle per side, whose cost needs no
+     * bins (binned_best_split finds that same sum). Most such nodes stay leaves
+     * (98% on the cow): when the split is not worth it, stop before steps 3 to 5. */
+    if (count == 2) {
+        const prim_ref *r = B->refs + first;
+        sah_split only = { 0, 1, B->p.c_trav + B->p.c_isect * ((half_area(&r[0].box) + half_area(&r[1].box)) / area) };
+        if (!sah_split_worth_it(B->p, &only, count)) return 0;
+    }
     /* Step 2: the centroid bounds came with the task. Steps 3 to 5: */
     int k = node_bins(B->k, B->adaptive, count);
     binned_split s = binned_best_split(B->refs + first, count, area, &t->cb, k, B->p, bins);
