@@ -38,9 +38,9 @@ static void check_bins(const float *c, int n, int k)
         prev_c = c[i];
     }
     ck_assert_int_eq(bin_index(ax, lo), 0);
-    /* Below ~1e-36 the scale is clamped to FLT_MAX and the bins no longer reach the
-     * top: the builder then treats the axis as flat. */
-    if (hi > lo && ax.scale < FLT_MAX) ck_assert_int_eq(bin_index(ax, hi), k - 1);
+    /* Subnormal extents included (binning.h's pre-scale): the largest reaches the top. */
+    if (hi > lo) ck_assert_msg(bin_index(ax, hi) == k - 1, "K=%d: max %a of [%a, %a] in bin %d", k, hi, lo, hi,
+                               bin_index(ax, hi));
 }
 
 static int cmp_float(const void *a, const void *b)
@@ -500,6 +500,40 @@ START_TEST(test_deterministic_and_sah_terminated)
 }
 END_TEST
 
+/* A sphere scaled down into the subnormals (1e-40), or to just above them, must
+ * get as good a tree as the full sweep gets for the same triangles: the bins'
+ * scale must not overflow there (binning.h). With the scale clamped to FLT_MAX,
+ * every centroid of the 1e-40 sphere fell into bin 0 and the root stayed one leaf
+ * (SAH +6314% over the sweep; +21% at 2e-38). */
+START_TEST(test_tiny_scales_bin_as_well_as_the_sweep)
+{
+    static const float scales[] = { 1e-40f, 2e-38f, 1e-30f, 1.0f };
+    for (size_t q = 0; q < sizeof scales / sizeof *scales; q++) {
+        scene s;
+        char err[256];
+        ck_assert_int_eq(scene_load("sphere:1600", &s, err, sizeof err), 0);
+        mesh *m = &s.mesh;
+        for (uint32_t i = 0; i < m->count; i++) {
+            m->tris[i].v0 = v3_scale(m->tris[i].v0, scales[q]);
+            m->tris[i].v1 = v3_scale(m->tris[i].v1, scales[q]);
+            m->tris[i].v2 = v3_scale(m->tris[i].v2, scales[q]);
+        }
+        mesh_update_centroids(m);
+        bvh a, b;
+        binned_options bo = { SAH_DEFAULT, BINS_DEFAULT, 1, 1 };
+        sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
+        ck_assert_msg(build_binned(&a, m, &bo, err, sizeof err) == 0, "%s", err);
+        ck_assert_msg(build_sweep(&b, m, &so, err, sizeof err) == 0, "%s", err);
+        double sa = bvh_sah_cost(&a, SAH_DEFAULT), sb = bvh_sah_cost(&b, SAH_DEFAULT);
+        ck_assert_msg(sa <= 1.02 * sb, "scale %g: binned SAH %.6g, sweep %.6g", (double)scales[q], sa, sb);
+        bvh_free(&a);
+        bvh_free(&b);
+        check_tree(m, "tiny sphere", BINS_DEFAULT, 1, 1);
+        scene_free(&s);
+    }
+}
+END_TEST
+
 /* binned_split_task decides a node of two triangles without bins: the one split
  * there is, or a leaf. Over two-triangle meshes that touch, overlap, lie apart,
  * coincide or share a centroid, the build must decide as binned_best_split and
@@ -589,6 +623,7 @@ int main(void)
     tcase_add_test(tc, test_adaptive_changes_only_small_nodes);
     tcase_add_test(tc, test_deterministic_and_sah_terminated);
     tcase_add_test(tc, test_two_triangle_nodes_decided_as_the_bins_would);
+    tcase_add_test(tc, test_tiny_scales_bin_as_well_as_the_sweep);
     tcase_add_test(tc, test_refuses_bad_input);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -312,8 +312,9 @@ END_TEST
 /* --- lesson 04: the bin index at its boundaries ------------------------------------------------
  * Case 12 through bin_axis_make and bin_index themselves: for centroid ranges of
  * every kind (ordinary, one ulp wide, subnormal, reaching +-FLT_MAX, wider than
- * FLT_MAX) and every K, the minimum goes to bin 0, the maximum to a bin < K, and a
- * larger centroid never to a smaller bin. */
+ * FLT_MAX) and every K, the minimum goes to bin 0, the maximum to bin K-1 (the
+ * subnormal ranges too, since binning.h's pre-scale), and a larger centroid never to
+ * a smaller bin. */
 START_TEST(test_bin_index_bounds)
 {
     rng g = rng_seed(1212);
@@ -340,7 +341,7 @@ START_TEST(test_bin_index_bounds)
         int b_mid = bin_index(ax, mid);
         n++;
         last_hits += b_hi == k - 1;
-        ck_assert_msg(b_lo == 0 && b_hi >= 0 && b_hi < k && b_mid >= b_lo && b_mid <= b_hi,
+        ck_assert_msg(b_lo == 0 && b_hi == k - 1 && b_mid >= b_lo && b_mid <= b_hi,
                       "K=%d range [%a, %a]: bins %d, %d (mid %a), %d", k, lo, hi, b_lo, b_mid, mid, b_hi);
     }
     printf("stiff bin_index: %d ranges, the maximum in the last bin in %d\n", n, last_hits);

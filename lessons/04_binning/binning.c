@@ -111,9 +111,8 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
     best.s.cost = INFINITY;
     double best_sum = INFINITY;
     /* Step 3: the intervals, one per axis. An axis is live when its largest
-     * centroid is not in bin 0, the smallest one's: otherwise (all centroids equal,
-     * or an extent below ~1e-36 where the scale is clamped) no plane separates
-     * anything, and the axis is skipped. */
+     * centroid is not in bin 0, the smallest one's: otherwise (all centroids equal
+     * on it) no plane separates anything, and the axis is skipped. */
     bin_axis ax[3];
     int live = 0;
     for (int a = 0; a < 3; a++) {

@@ -80,9 +80,15 @@ size_t build_binned_peak_bytes(uint32_t n, int threads);
  * (cmax - cmin); we take eps = 2^-20, far above float's rounding error (a few
  * 2^-24) and far below anything that moves a bin boundary noticeably.
  *
- * The scale is computed in double and clamped to FLT_MAX, because in float
- * K / extent is inf for extents below about 1e-36, and then 0 * inf is NaN. So the
- * product below is never NaN; it can be inf (c - cmin overflows when the extent
+ * The scale is computed in double: in float, K / extent overflows to inf for
+ * extents below about 1e-37 (subnormal centroids), and then 0 * inf is NaN. Even
+ * in double the scale would not fit in a float there, so below 2^-60 the
+ * difference c - cmin is first multiplied by pre = 2^100, which is exact (a power
+ * of two, and no overflow: c - cmin is below 2^40 then), and the scale is taken for
+ * the extent times 2^100. Clamping the scale to FLT_MAX instead, as this code did
+ * before 2026-12-18, put every centroid of such a node into bin 0: no axis could
+ * be split, and a sphere of radius 1e-40 became one leaf of 1600 triangles.
+ * The product below is never NaN; it can be inf (c - cmin overflows when the extent
  * passes FLT_MAX, coordinates near 1.7e38). Converting inf or NaN to int is
  * undefined behaviour, so the clamp to K-1 comes BEFORE the conversion, as a
  * comparison (one minss) that also catches them. Rounding is monotone, so a larger
@@ -90,21 +96,22 @@ size_t build_binned_peak_bytes(uint32_t n, int threads);
  *
  * Binning and partitioning both call bin_index, so a triangle always goes to the
  * side of the bin it was counted in: the children are exactly the ones scored. */
-typedef struct { float cmin, scale, last; } bin_axis;
+typedef struct { float cmin, pre, scale, last; } bin_axis;
 
 static inline bin_axis bin_axis_make(float cmin, float cmax, int k)
 {
-    bin_axis a = { cmin, 0.0f, (float)(k - 1) };
+    bin_axis a = { cmin, 1.0f, 0.0f, (float)(k - 1) };
     double extent = (double)cmax - (double)cmin;
     if (extent > 0.0) {
-        double s = (double)k * (1.0 - 0x1p-20) / extent;
-        a.scale = s < FLT_MAX ? (float)s : FLT_MAX;
+        if (extent < 0x1p-60) a.pre = 0x1p100f;
+        /* At most K / 2^-60 (or K / (2^-149 * 2^100)): well inside float. */
+        a.scale = (float)((double)k * (1.0 - 0x1p-20) / (extent * a.pre));
     }
     return a;       /* extent 0: every centroid goes to bin 0 */
 }
 static inline int bin_index(bin_axis a, float c)
 {
-    float b = (c - a.cmin) * a.scale;
+    float b = (c - a.cmin) * a.pre * a.scale;
     return (int)(b < a.last ? b : a.last);
 }
 
