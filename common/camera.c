@@ -77,6 +77,12 @@ camera_basis camera_basis_make(const camera *c, int w, int h)
     cb.du = v3_scale(right, 2.0f * half_w / (float)w);
     cb.dv = v3_scale(up, -2.0f * half_h / (float)h);
     cb.corner = v3_add(fwd, v3_sub(v3_scale(up, half_h), v3_scale(right, half_w)));
+    float far = 0.0f;
+    for (int k = 0; k < 3; k++) {
+        far = f_max(far, fabsf(v3_axis(c->eye, k)));
+        far = f_max(far, fabsf(v3_axis(c->target, k)));
+    }
+    cb.len = far >= 0x1p120f ? 4.0f : 1.0f;
     return cb;
 }
 

@@ -17,13 +17,18 @@ typedef struct {
  * right, far enough that its bounding sphere fits the view. */
 camera camera_frame(aabb bounds);
 /* The primary ray through the centre of pixel (px, py) of a w x h image; row 0 is
- * the top row. Directions are normalised. */
-typedef struct { vec3 eye, corner, du, dv; } camera_basis;
+ * the top row. Directions are unit vectors times len, which is 1 except where the
+ * camera is 2^120 or more from the origin (camera_basis_make): there the far side of
+ * a scene near FLT_MAX can lie more than FLT_MAX away, past any float t, and a cube
+ * of +-3.4e38 seen from inside came out empty. With len = 4 every distance between
+ * floats (at most 2 FLT_MAX sqrt(3)) gives a t in range; 4 is a power of two, so
+ * the ray is the same and only t shrinks, exactly. */
+typedef struct { vec3 eye, corner, du, dv; float len; } camera_basis;
 camera_basis camera_basis_make(const camera *c, int w, int h);
 static inline ray camera_ray(const camera_basis *cb, int px, int py)
 {
     vec3 p = v3_add(cb->corner, v3_add(v3_scale(cb->du, px + 0.5f), v3_scale(cb->dv, py + 0.5f)));
-    return ray_make(cb->eye, v3_normalize(p));
+    return ray_make(cb->eye, v3_scale(v3_normalize(p), cb->len));
 }
 
 /* One rendered frame: the closest hit and the counters of every pixel. */

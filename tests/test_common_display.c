@@ -429,6 +429,44 @@ START_TEST(test_camera_frames_tiny_and_huge)
 }
 END_TEST
 
+/* A cube of +-h from 2e38 to FLT_MAX is seen from inside: every primary ray must
+ * hit a wall. The far walls lie more than FLT_MAX away along a unit direction, and
+ * before camera_basis's ray length the +-3.4e38 cube came out empty (0 of 768
+ * pixels; 90% at +-3e38). The rays must also stay the ones of len = 1 but for t. */
+START_TEST(test_camera_reaches_the_far_walls_near_flt_max)
+{
+    static const int quad[6][4] = { { 0, 1, 3, 2 }, { 4, 6, 7, 5 }, { 0, 4, 5, 1 },
+                                    { 2, 3, 7, 6 }, { 0, 2, 6, 4 }, { 1, 5, 7, 3 } };
+    const float hs[] = { 1.0f, 1e30f, 2e38f, 3e38f, FLT_MAX };
+    for (int i = 0; i < 5; i++) {
+        float h = hs[i];
+        vec3 v[8];
+        for (int k = 0; k < 8; k++) v[k] = v3(k & 4 ? h : -h, k & 2 ? h : -h, k & 1 ? h : -h);
+        mesh m;
+        ck_assert_int_eq(mesh_alloc(&m, 12), 0);
+        for (int f = 0; f < 6; f++) {
+            m.tris[2 * f] = (tri){ v[quad[f][0]], v[quad[f][1]], v[quad[f][2]] };
+            m.tris[2 * f + 1] = (tri){ v[quad[f][0]], v[quad[f][2]], v[quad[f][3]] };
+        }
+        mesh_update_centroids(&m);
+        camera c = camera_frame(mesh_bounds(&m));
+        camera_basis cb = camera_basis_make(&c, 32, 24);
+        ck_assert(cb.len == (h > 1e37f ? 4.0f : 1.0f));
+        frame f;
+        ck_assert_int_eq(frame_alloc(&f, 32, 24), 0);
+        render_frame_brute(&m, &c, TRI_WATERTIGHT, &f);
+        int hits = 0;
+        for (int p = 0; p < 32 * 24; p++) hits += f.hits[p].prim != NO_HIT;
+        /* From 2e38 up the eye is inside (camera_frame keeps it within FLT_MAX / 4);
+         * smaller cubes are seen from outside, and only partly fill the view. */
+        int want = h > 1e37f ? 32 * 24 : 1;
+        ck_assert_msg(hits >= want, "cube of +-%g: %d of %d pixels hit", (double)h, hits, 32 * 24);
+        frame_free(&f);
+        mesh_free(&m);
+    }
+}
+END_TEST
+
 START_TEST(test_plot_files_and_flat_ranges)
 {
     char base[1100];
@@ -480,6 +518,7 @@ TCase *tcase_display(void)
     tcase_add_test(tc, test_picture_read_back_exactly);
     tcase_add_test(tc, test_plot_files_and_flat_ranges);
     tcase_add_test(tc, test_camera_frames_tiny_and_huge);
+    tcase_add_test(tc, test_camera_reaches_the_far_walls_near_flt_max);
     tcase_add_test(tc, test_projection_matches_camera_ray);
     tcase_add_test(tc, test_views);
     tcase_add_test(tc, test_box_overlay_counts_and_lines_up);
