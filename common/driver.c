@@ -16,8 +16,11 @@
 #include "report.h"
 #include "scene.h"
 
-driver_options driver_opts = { 512, 384, 1, 5, 0, TRI_WATERTIGHT, { 1.0f, 1.0f }, "out",
-                                1, 0, 0, 0, DISPLAY_LEVEL_DEFAULT, DISPLAY_LEVEL_DEFAULT };
+/* Named fields: a field added to the struct cannot shift the others' values. */
+driver_options driver_opts = { .width = 512, .height = 384, .warmup = 1, .reps = 5, .verify = 0,
+                               .test = TRI_WATERTIGHT, .sah = { 1.0f, 1.0f }, .out_dir = "out", .images = 1,
+                               .plots = 1, .window = 0, .frames = 0, .verify_raster = 0,
+                               .level_lo = DISPLAY_LEVEL_DEFAULT, .level_hi = DISPLAY_LEVEL_DEFAULT };
 
 static void usage(const lesson *L, FILE *f)
 {
@@ -47,7 +50,8 @@ static void usage(const lesson *L, FILE *f)
         "                   %s_heat_tris.png (triangles tested), %s_boxes.png (BVH boxes)\n"
         "  --window         show each scene in an interactive window (keys below)\n"
         "  --frames N       with --window: close it after drawing N frames\n"
-        "  --no-images      write no pictures (OpenGL then starts only for --verify-raster)\n"
+        "  --no-images      write no pictures and no plots, only the table and the CSV (OpenGL\n"
+        "                   then starts only for --verify-raster)\n"
         "  --level L[:M]    boxes of the nodes at depth L (to M) over the picture (default %d)\n"
         "  --verify-raster  compare the closest hits with OpenGL's own rasterisation of the mesh;\n"
         "                   writes %s_raster_diff.png; exit 1 below %.0f%% agreement\n"
@@ -535,6 +539,7 @@ int lesson_main(const lesson *L, int argc, char **argv)
     }
     /* Offscreen pictures unless a window shows them (or none are wanted). */
     driver_opts.images = offscreen_asked || (!driver_opts.window && !no_images);
+    driver_opts.plots = !no_images;
     if (driver_opts.window) {
         char err[256];
         if (!display_window_available(err, sizeof err)) {
@@ -582,7 +587,8 @@ int lesson_main(const lesson *L, int argc, char **argv)
         snprintf(path, sizeof path, "%s/%s.csv", driver_opts.out_dir, L->id);
         if (report_write_csv(&rep, path) == 0) printf("wrote %s\n", path);
         snprintf(path, sizeof path, "%s/%s_sah_vs_build", driver_opts.out_dir, L->id);
-        if (plot_write(&pl, path) == 0) printf("wrote %s.png (data %s.dat, script %s.gp)\n", path, path, path);
+        if (driver_opts.plots && plot_write(&pl, path) == 0)
+            printf("wrote %s.png (data %s.dat, script %s.gp)\n", path, path, path);
     }
     report_free(&rep);
     free(specs);

@@ -58,6 +58,7 @@ typedef struct {
     const char *out_dir;
     /* The display (common/display.h). */
     int images;                  /* PNG files in out_dir, drawn offscreen: 1 unless --window or --no-images */
+    int plots;                   /* the plots (gnuplot: .dat, .gp, .png): 1 unless --no-images */
     int window;                  /* --window: the interactive viewer, scene by scene */
     int frames;                  /* --frames N: close the window after N frames (0: when closed) */
     int verify_raster;           /* --verify-raster: primary hits against OpenGL's rasterisation */

@@ -220,7 +220,7 @@ int main(int argc, char **argv)
               "build time, ms (median)", "SAH excess over the full sweep, %");
     excess_plot.logx = 1;
     int rc = lesson_main(&L, argc, argv);
-    if (excess_plot.nseries > 0) {
+    if (excess_plot.nseries > 0 && driver_opts.plots) {
         char base[1024];
         snprintf(base, sizeof base, "%s/04_binning_excess_vs_build", driver_opts.out_dir);
         if (plot_write(&excess_plot, base) == 0) printf("wrote %s.png (data %s.dat, script %s.gp)\n", base, base, base);
