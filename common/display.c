@@ -182,14 +182,34 @@ static void box_depths(const camera *c, aabb b, double *zmin, double *zmax)
     }
 }
 
-static void load_camera(display *d, const camera *c, int w, int h, double near_z, double far_z)
+/* The camera for GL, with the view transform left to eye_point: GL's float
+ * pipeline flushes a scene of 1e-40 to zero, overflows on one near 3e38 and rounds
+ * one 1e7 from the origin to its float spacing (the raster check agreed on 82%, 0%
+ * and 88% of such spheres' pixels while the rays were right). So points go to GL
+ * in eye space, formed in double from P - eye and scaled by a power of two that
+ * brings the far depth to about 1; the near and far planes are scaled alike, which
+ * gives the same clip coordinates up to that factor: the same picture. */
+typedef struct { double view[16], eye[3], scale; } eye_space;
+
+static eye_space load_camera(display *d, const camera *c, int w, int h, double near_z, double far_z)
 {
-    double proj[16], view[16];
-    display_projection(c, w, h, near_z, far_z, proj, view);
+    eye_space e;
+    double proj[16];
+    e.scale = ldexp(1.0, -ilogb(far_z));
+    display_projection(c, w, h, near_z * e.scale, far_z * e.scale, proj, e.view);
+    e.eye[0] = c->eye.x; e.eye[1] = c->eye.y; e.eye[2] = c->eye.z;
     d->gl.MatrixMode(GL_PROJECTION);
     d->gl.LoadMatrixd(proj);
     d->gl.MatrixMode(GL_MODELVIEW);
-    d->gl.LoadMatrixd(view);
+    d->gl.LoadIdentity();
+    return e;
+}
+
+static void eye_point(const eye_space *e, float x, float y, float z, float out[3])
+{
+    const double rel[3] = { x - e->eye[0], y - e->eye[1], z - e->eye[2] };
+    for (int a = 0; a < 3; a++)
+        out[a] = (float)(e->scale * (e->view[a] * rel[0] + e->view[4 + a] * rel[1] + e->view[8 + a] * rel[2]));
 }
 
 /* --- Drawing -------------------------------------------------------------- */
@@ -247,17 +267,24 @@ static const GLubyte level_colours[8][3] = {
     { 90, 255, 90 }, { 255, 120, 40 }, { 140, 140, 255 }, { 255, 255, 140 },
 };
 
-static void box_lines(const display_gl *gl, const bvh_node *n)
+static void eye_vertex(const display_gl *gl, const eye_space *e, float x, float y, float z)
+{
+    float p[3];
+    eye_point(e, x, y, z, p);
+    gl->Vertex3f(p[0], p[1], p[2]);
+}
+
+static void box_lines(const display_gl *gl, const eye_space *e, const bvh_node *n)
 {
     /* The 12 edges: 4 along x, 4 along y, 4 along z. */
     const float *lo = n->bmin, *hi = n->bmax;
     for (int k = 0; k < 4; k++) {
         float a = (k & 1) ? hi[1] : lo[1], b = (k & 2) ? hi[2] : lo[2];
-        gl->Vertex3f(lo[0], a, b); gl->Vertex3f(hi[0], a, b);
+        eye_vertex(gl, e, lo[0], a, b); eye_vertex(gl, e, hi[0], a, b);
         a = (k & 1) ? hi[0] : lo[0];
-        gl->Vertex3f(a, lo[1], b); gl->Vertex3f(a, hi[1], b);
+        eye_vertex(gl, e, a, lo[1], b); eye_vertex(gl, e, a, hi[1], b);
         b = (k & 2) ? hi[1] : lo[1];
-        gl->Vertex3f(a, b, lo[2]); gl->Vertex3f(a, b, hi[2]);
+        eye_vertex(gl, e, a, b, lo[2]); eye_vertex(gl, e, a, b, hi[2]);
     }
 }
 
@@ -273,7 +300,8 @@ static int draw_boxes(display *d, const display_frame *f)
     box_depths(f->cam, root, &zmin, &zmax);
     if (!(zmax > 0)) return 0;
     double far_z = zmax * 1.01, near_z = far_z * 1e-6;
-    load_camera(d, f->cam, f->picture ? f->picture->w : d->w, f->picture ? f->picture->h : d->h, near_z, far_z);
+    eye_space e = load_camera(d, f->cam, f->picture ? f->picture->w : d->w, f->picture ? f->picture->h : d->h,
+                              near_z, far_z);
     const display_gl *gl = &d->gl;
     gl->LineWidth(1.0f);
     /* Depth-first walk, stopping below the deepest level shown. The stack never
@@ -291,7 +319,7 @@ static int draw_boxes(display *d, const display_frame *f)
         if (depth >= f->level_lo) {
             const GLubyte *c = level_colours[depth % 8];
             gl->Color3ub(c[0], c[1], c[2]);
-            box_lines(gl, n);
+            box_lines(gl, &e, n);
             count++;
         }
         if (n->tri_count == 0 && depth < f->level_hi && (size_t)sp + 2 <= cap) {
@@ -350,17 +378,6 @@ int display_raster_ids(display *d, const mesh *m, const camera *c, uint32_t *ids
         snprintf(err, errlen, "out of memory for the rasterised reference");
         return -1;
     }
-    for (uint32_t i = 0; i < m->count; i++) {
-        const tri *t = &m->tris[i];
-        const vec3 v[3] = { t->v0, t->v1, t->v2 };
-        uint32_t id = i + 1;                        /* 0 stays the background */
-        for (int k = 0; k < 3; k++) {
-            float *p = xyz + 9 * (size_t)i + 3 * k;
-            p[0] = v[k].x; p[1] = v[k].y; p[2] = v[k].z;
-            GLubyte *q = rgb + 9 * (size_t)i + 3 * k;   /* the same colour on all three */
-            q[0] = (GLubyte)(id >> 16); q[1] = (GLubyte)(id >> 8); q[2] = (GLubyte)id;
-        }
-    }
     display_use(d);
     plain_state(d);
     const display_gl *gl = &d->gl;
@@ -375,7 +392,17 @@ int display_raster_ids(display *d, const mesh *m, const camera *c, uint32_t *ids
          * the eye is inside the bounds it goes close to the eye. */
         double far_z = zmax * (1.0 + 1e-4), near_z = zmin * (1.0 - 1e-4);
         if (near_z < far_z * 1e-5) near_z = far_z * 1e-5;
-        load_camera(d, c, d->w, d->h, near_z, far_z);
+        eye_space e = load_camera(d, c, d->w, d->h, near_z, far_z);
+        for (uint32_t i = 0; i < m->count; i++) {
+            const tri *t = &m->tris[i];
+            const vec3 v[3] = { t->v0, t->v1, t->v2 };
+            uint32_t id = i + 1;                        /* 0 stays the background */
+            for (int k = 0; k < 3; k++) {
+                eye_point(&e, v[k].x, v[k].y, v[k].z, xyz + 9 * (size_t)i + 3 * k);
+                GLubyte *q = rgb + 9 * (size_t)i + 3 * k;   /* the same colour on all three */
+                q[0] = (GLubyte)(id >> 16); q[1] = (GLubyte)(id >> 8); q[2] = (GLubyte)id;
+            }
+        }
         gl->Enable(GL_DEPTH_TEST);
         gl->DepthFunc(GL_LESS);     /* at equal depth the first drawn, lowest index, wins */
         gl->EnableClientState(GL_VERTEX_ARRAY);

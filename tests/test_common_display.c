@@ -200,7 +200,13 @@ static void split_down(bvh *b, const mesh *m, uint32_t node)
     split_down(b, m, left + 1);
 }
 
-static const char *const raster_scenes[] = { "sphere", "torus", "terrain", "random" };
+/* Scenes, and the sphere again scaled into the subnormals, near FLT_MAX, and moved
+ * (100 times larger) 1e7 from the origin: GL's float pipeline got 82%, 0% and 88%
+ * of those right before display_raster_ids did the view transform in double. */
+static const struct { const char *spec; float scale, offset; } raster_scenes[] = {
+    { "sphere", 1.0f, 0.0f }, { "torus", 1.0f, 0.0f }, { "terrain", 1.0f, 0.0f }, { "random", 1.0f, 0.0f },
+    { "sphere", 1e-40f, 0.0f }, { "sphere", 1e38f, 0.0f }, { "sphere", 100.0f, 1e7f },
+};
 
 /* The ray tracer's closest hits against OpenGL's rasterised IDs at 160x120: at
  * least RASTER_AGREE_MIN percent agree; and a camera 1% off in its field of view
@@ -209,7 +215,13 @@ START_TEST(test_raster_agrees_with_ray_tracer)
 {
     scene s; bvh b; frame f; char err[512];
     const int w = 160, h = 120;
-    ck_assert_msg(scene_load(raster_scenes[_i], &s, err, sizeof err) == 0, "%s", err);
+    ck_assert_msg(scene_load(raster_scenes[_i].spec, &s, err, sizeof err) == 0, "%s", err);
+    const float sc = raster_scenes[_i].scale, off3 = raster_scenes[_i].offset;
+    for (uint32_t i = 0; i < s.mesh.count; i++) {
+        vec3 *v = &s.mesh.tris[i].v0;
+        for (int k = 0; k < 3; k++) v[k] = v3_add(v3_scale(v[k], sc), v3(off3, off3, off3));
+    }
+    mesh_update_centroids(&s.mesh);
     ck_assert_int_eq(bvh_init(&b, &s.mesh, err, sizeof err), 0);
     split_down(&b, &s.mesh, 0);
     bvh_finish(&b, &s.mesh);
@@ -224,15 +236,15 @@ START_TEST(test_raster_agrees_with_ray_tracer)
     raster_agreement a = raster_compare(&f, &s.mesh, ids, NULL);
     ck_assert_uint_eq(a.pixels, (uint64_t)w * h);
     ck_assert_uint_eq(a.agree + a.silhouette + a.neighbour + a.other, a.pixels);
-    ck_assert_msg(raster_agree_percent(a) >= RASTER_AGREE_MIN, "%s: %.2f%% agree (%llu silhouette, %llu neighbour,"
-                  " %llu other)", raster_scenes[_i], raster_agree_percent(a), (unsigned long long)a.silhouette,
+    ck_assert_msg(raster_agree_percent(a) >= RASTER_AGREE_MIN, "%s x %g + %g: %.2f%% agree (%llu silhouette, %llu"
+                  " neighbour, %llu other)", raster_scenes[_i].spec, (double)sc, (double)off3, raster_agree_percent(a), (unsigned long long)a.silhouette,
                   (unsigned long long)a.neighbour, (unsigned long long)a.other);
     camera off = c;
     off.fov_deg *= 1.01f;
     ck_assert_int_eq(display_raster_ids(d, &s.mesh, &off, ids, err, sizeof err), 0);
     a = raster_compare(&f, &s.mesh, ids, NULL);
-    ck_assert_msg(raster_agree_percent(a) < RASTER_AGREE_MIN, "%s: a wrong camera still agrees on %.2f%%",
-                  raster_scenes[_i], raster_agree_percent(a));
+    ck_assert_msg(raster_agree_percent(a) < RASTER_AGREE_MIN, "%s x %g + %g: a wrong camera still agrees on %.2f%%",
+                  raster_scenes[_i].spec, (double)sc, (double)off3, raster_agree_percent(a));
     free(ids);
     display_close(d);
     frame_free(&f); bvh_free(&b); scene_free(&s);
