@@ -502,9 +502,17 @@ static int ply_body(ply *p)
     }
     if (p->format == 'a' && load_next_content(r))
         return load_fail(r, "more data after the last element the header declares");
-    if (p->format == 'b' && r->next < r->end)
-        return load_fail(r, "data after the last element (%zu bytes): the header's counts or types must be wrong",
-                    (size_t)(r->end - r->next));
+    /* Up to two bytes of line end or blanks after the binary data (a final LF or
+     * CRLF that a tool or an editor added) are let through; more than that means
+     * the header's counts or types do not match the data. */
+    if (p->format == 'b' && r->next < r->end) {
+        size_t extra = (size_t)(r->end - r->next), white = 0;
+        while (white < extra && white < 2 && (r->next[white] == '\n' || is_blank((unsigned char)r->next[white])))
+            white++;
+        if (white < extra)
+            return load_fail(r, "data after the last element (%zu bytes): the header's counts or types must be wrong",
+                             extra);
+    }
     return load_faces_to_tris(r, w);
 }
 
@@ -515,12 +523,17 @@ int load_parse_ply(reader *r, work *w)
     p.r = r; p.w = w;
     p.elems.elem = sizeof(ply_elem);
     p.props.elem = sizeof(ply_prop);
-    /* The magic line: "ply", then LF or CRLF. */
+    /* The magic line: "ply", then LF or CRLF. The file must begin with those bytes,
+     * so a byte order mark is refused (unlike in the text formats), but by name. */
     char *c = r->buf + 3;
     while (c < r->end && *c != '\n' && is_blank((unsigned char)*c)) c++;
     r->line = 1;
     int rc;
-    if (r->end - r->buf < 3 || memcmp(r->buf, "ply", 3) != 0 || (c < r->end && *c != '\n'))
+    if (r->end - r->buf >= 3 && memcmp(r->buf, "\xEF\xBB\xBF", 3) == 0)
+        rc = load_fail(r, "not a PLY file: a UTF-8 byte order mark comes before 'ply' (remove it)");
+    else if (r->end - r->buf >= 5 && memcmp(r->buf, "ply\r", 4) == 0 && r->buf[4] != '\n')
+        rc = load_fail(r, "PLY header lines must end in LF or CRLF; this file's end in CR alone");
+    else if (r->end - r->buf < 3 || memcmp(r->buf, "ply", 3) != 0 || (c < r->end && *c != '\n'))
         rc = load_fail(r, "not a PLY file (its first line must be 'ply')");
     else {
         r->next = c < r->end ? c + 1 : c;

@@ -937,7 +937,9 @@ START_TEST(ply_bad_magic)
     fail_text("off.ply", QT_OFF, ":1:", "not a PLY file");
     char stl[134] = "solid binary stl header";
     fail_data("stl.ply", stl, sizeof stl, ":1:", "not a PLY file");
-    fail_text("bom.ply", "\xEF\xBB\xBFply\nformat ascii 1.0\n", ":1:", "not a PLY file");
+    fail_text("bom.ply", "\xEF\xBB\xBFply\nformat ascii 1.0\n", ":1:", "not a PLY file: a UTF-8 byte order mark");
+    fail_text("cr.ply", "ply\rformat ascii 1.0\relement vertex 0\rend_header\r", ":1:", "end in CR alone");
+    fail_text("crlf_bom.ply", "\xEF\xBB\xBFply\r\n", ":1:", "byte order mark");
     fail_text("magiconly.ply", "ply", ":1:", "no end_header");
 }
 END_TEST
@@ -1099,10 +1101,21 @@ START_TEST(ply_bad_binary_body)
         ply_fails("cutf.ply", &f, ":", why);
         f.n = faces + 17;
         ply_fails("cutf2.ply", &f, ":", why);
-        /* trailing bytes: the header's counts must be wrong */
+        /* trailing bytes: a final LF or CRLF passes, more means the header's counts
+         * must be wrong */
+        static const char *const ends[] = { "\n", "\r\n" };
+        for (int e = 0; e < 2; e++) {
+            f.n = whole;
+            put_text(&f, ends[e]);
+            mesh m = ply_ok("trailing_end.ply", &f, 3);
+            mesh_free(&m);
+        }
         f.n = whole;
         put_text(&f, "\n\n\n\n");
         ply_fails("trailing.ply", &f, ":", "data after the last element (4 bytes");
+        f.n = whole;
+        put_text(&f, "\n\x01");
+        ply_fails("trailing2.ply", &f, ":", "data after the last element (2 bytes");
         /* index out of range, negative, short face, negative list count */
         f.n = faces + 17;
         put_val(&f, "uchar", 3); put_val(&f, "int", 1); put_val(&f, "int", 5); put_val(&f, "int", 2);
