@@ -252,6 +252,28 @@ int load_faces_to_tris(reader *r, work *w)
     return 0;
 }
 
+/* Length of a signed decimal integer at s (a sign, then at least one digit), or 0. */
+static int int_len(const char *s)
+{
+    int n = (*s == '-' || *s == '+');
+    if (!isdigit((unsigned char)s[n])) return 0;
+    while (isdigit((unsigned char)s[n])) n++;
+    return n;
+}
+
+/* Past the texture and normal indices of a face's vertex reference (v, v/vt,
+ * v/vt/vn or v//vn, s just after v), or NULL when they are malformed. Their values
+ * are not needed, only the form. */
+static char *obj_ref_rest(char *s)
+{
+    if (*s != '/') return s;
+    int vt = int_len(++s);
+    s += vt;
+    if (*s != '/') return vt ? s : NULL;
+    int vn = int_len(++s);
+    return vn ? s + vn : NULL;
+}
+
 static int obj_face(reader *r, char *s, work *w)
 {
     size_t nv = w->verts.n;
@@ -261,8 +283,8 @@ static int obj_face(reader *r, char *s, work *w)
         char *tok = s;
         long long i;
         if (load_parse_int(r, &s, &i, "vertex index", 1)) return -1;
-        while (*s == '/' || isdigit((unsigned char)*s) || *s == '-' || *s == '+') s++;  /* vt, vn */
-        if (*s && !is_blank((unsigned char)*s))
+        s = obj_ref_rest(s);
+        if (!s || (*s && !is_blank((unsigned char)*s)))
             return load_fail(r, "bad vertex reference '%.*s'", tok_len(tok), tok);
         unsigned long long v;   /* 0-based */
         if (i == 0) return load_fail(r, "vertex index 0 (OBJ indices start at 1)");
@@ -323,7 +345,13 @@ static int parse_obj(reader *r, work *w)
             if (w->verts.n >= UINT32_MAX) return load_fail(r, "too many vertices");
             vec3 *v = load_array_push(r, &w->verts);
             s++;
-            if (!v || parse_vec3(r, &s, v)) return -1;   /* w or colours ignored */
+            if (!v || parse_vec3(r, &s, v)) return -1;
+            /* After x y z only numbers may follow (w, or a colour), and are ignored. */
+            for (s = skip_blank(s); *s; s = skip_blank(s)) {
+                float ignored;
+                if (load_parse_float(r, &s, &ignored, "value after a vertex's x y z (only w or colours may follow)"))
+                    return -1;
+            }
         } else if (s[0] == 'f' && (is_blank((unsigned char)s[1]) || !s[1])) {
             if (obj_face(r, s + 1, w)) return -1;
         }   /* vt, vn, g, o, s, usemtl, mtllib, l, p, ...: nothing we need */

@@ -96,8 +96,9 @@ END_TEST
 START_TEST(obj_face_forms)
 {
     mesh m = load_ok("forms.obj", TRI_VERTS "vt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
-                     "f 1/1 2/2 3/3\nf 1//1 2//1 3//1\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 2//1 3\n", 4);
-    for (int i = 0; i < 4; i++)
+                     "f 1/1 2/2 3/3\nf 1//1 2//1 3//1\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 2//1 3\n"
+                     "f 1/-3/-1 2/+2/1 -1//-1\n", 5);
+    for (int i = 0; i < 5; i++)
         ck_assert(vec_eq(m.tris[i].v0, 0, 0, 0) && vec_eq(m.tris[i].v1, 1, 0, 0) &&
                   vec_eq(m.tris[i].v2, 0, 1, 0));
     mesh_free(&m);
@@ -209,6 +210,12 @@ START_TEST(obj_bad_coordinates)
     fail_text("missing.obj", "v 1 2 3\n\nv 1 2\n", ":3:", "missing coordinate");
     fail_text("trailing.obj", "v 1.0abc 2 3\n", ":1:", "bad coordinate '1.0abc'");
     fail_text("comma.obj", "v 1,5 2 3\n", ":1:", "bad coordinate");
+    /* After x y z, w or a colour are ignored, but they must be numbers. */
+    fail_text("junk.obj", "v 0 0 0\nv 0 0 0 junk\n", ":2:", "only w or colours may follow) 'junk'");
+    fail_text("junk2.obj", "v 0 0 0 1 0.5 x\n", ":1:", "'x'");
+    mesh m = load_ok("colours.obj", "v 0 0 0 1\nv 1 0 0 0.5 0.5 0.5\nv 0 1 0 1 0 0 1\nf 1 2 3\n", 1);
+    ck_assert(vec_eq(m.tris[0].v1, 1, 0, 0));
+    mesh_free(&m);
     /* Past FLT_MAX + half its ulp a number rounds to inf: refused. */
     fail_text("justover.obj", "v 0 0 0\nv 3.4028236e+38 0 0\n", ":2:", "not a finite");
 }
@@ -243,6 +250,14 @@ START_TEST(obj_bad_indices)
     fail_text("x.obj", TRI_VERTS "f 1 2 x\n", ":4:", "bad vertex index 'x'");
     fail_text("3x.obj", TRI_VERTS "f 1 2 3x\n", ":4:", "bad vertex index '3x'");
     fail_text("slash.obj", TRI_VERTS "f 1 2 3/a\n", ":4:", "bad vertex reference '3/a'");
+    /* The texture and normal parts must be indices too, in one of the four forms. */
+    static const char *const refs[] = { "1/-/+", "1/", "1/2/", "1//", "1///2", "1/2/3/4", "1/+", "1/2//3" };
+    for (size_t i = 0; i < sizeof refs / sizeof *refs; i++) {
+        char text[128], why[64];
+        snprintf(text, sizeof text, TRI_VERTS "f %s 2 3\n", refs[i]);
+        snprintf(why, sizeof why, "bad vertex reference '%s'", refs[i]);
+        fail_text("refs.obj", text, ":4:", why);
+    }
     fail_text("float.obj", TRI_VERTS "f 1 2 3.0\n", ":4:", "bad vertex index");
 }
 END_TEST
