@@ -17,6 +17,8 @@
  * - only the bins a node occupies are swept and cleared, so that the many small
  *   nodes near the leaves cost little even with many bins;
  * - the partition has no data-dependent branch;
+ * - a node of two triangles, which has one split only, becomes a leaf without
+ *   bins when that split is not worth it (most of them do);
  * - optionally (binned_options.adaptive), a small node gets fewer bins than K
  *   (node_bins in binning.h): its sweep then costs less, for a slightly worse tree.
  * binning_threads.c builds the same tree on several threads.
