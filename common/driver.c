@@ -42,8 +42,8 @@ static void usage(const lesson *L, FILE *f)
         "  --test T         triangle test: watertight (default) or moller\n"
         "  --reps K         timed repetitions of each build and render (default %d)\n"
         "  --warmup K       untimed runs before them (default %d)\n"
-        "  --ctrav C        SAH traversal cost (default 1)\n"
-        "  --cisect C       SAH intersection cost (default 1)\n"
+        "  --ctrav C        SAH traversal cost, 0 to 1e9 (default 1)\n"
+        "  --cisect C       SAH intersection cost, 1e-9 to 1e9 (default 1)\n"
         "  --offscreen      write the pictures, drawn by OpenGL offscreen (OSMesa), into the\n"
         "                   out folder (the default unless --window is given): %s_shaded.png;\n"
         "                   and, every builder side by side, %s_heat.png (nodes visited),\n"
@@ -71,11 +71,15 @@ static int parse_int(const char *s, int lo, int hi, int *out)
     return 0;
 }
 
-static int parse_float(const char *s, float *out)
+/* An SAH cost constant: a number in [lo, 1e9]. Above that the costs of a large
+ * scene's splits overflow (1e39 became inf in float, and lesson 02 crashed on a node
+ * where every cut cost inf); a C_isect of 0 or one that underflows (1e-50) makes
+ * every leaf free, and the SAH column meaningless. */
+static int parse_cost(const char *s, double lo, float *out)
 {
     char *end;
     double v = strtod(s, &end);
-    if (end == s || *end || !isfinite(v) || v < 0) return -1;
+    if (end == s || *end || !(v >= lo && v <= 1e9)) return -1;
     *out = (float)v;
     return 0;
 }
@@ -514,8 +518,8 @@ int lesson_main(const lesson *L, int argc, char **argv)
         else if (!strcmp(a, "--reps")) { bad = !val || parse_int(val, 1, 1000, &driver_opts.reps); i++; }
         else if (!strcmp(a, "--warmup")) { bad = !val || parse_int(val, 0, 1000, &driver_opts.warmup); i++; }
         else if (!strcmp(a, "--out")) { bad = !val; driver_opts.out_dir = val; i++; }
-        else if (!strcmp(a, "--ctrav")) { bad = !val || parse_float(val, &driver_opts.sah.c_trav); i++; }
-        else if (!strcmp(a, "--cisect")) { bad = !val || parse_float(val, &driver_opts.sah.c_isect); i++; }
+        else if (!strcmp(a, "--ctrav")) { bad = !val || parse_cost(val, 0.0, &driver_opts.sah.c_trav); i++; }
+        else if (!strcmp(a, "--cisect")) { bad = !val || parse_cost(val, 1e-9, &driver_opts.sah.c_isect); i++; }
         else if (!strcmp(a, "--test")) {
             bad = !val;
             if (val && !strcmp(val, "watertight")) driver_opts.test = TRI_WATERTIGHT;

@@ -232,6 +232,23 @@ START_TEST(test_builder_refuses_nan)
 }
 END_TEST
 
+/* Costs past float range make every cut cost inf: no best cut. The node then stays
+ * a leaf (it used to be partitioned on axis -1: a crash through --ctrav 1e39). */
+START_TEST(test_infinite_costs_leave_a_leaf)
+{
+    scene s; bvh b; char err[256];
+    load("sphere:300", &s);
+    const sweep_options inf_cost = { { INFINITY, 1.0f }, 0, NULL, NULL };
+    ck_assert_int_eq(build_sweep(&b, &s.mesh, &inf_cost, err, sizeof err), 0);
+    ck_assert_uint_eq(b.nodes_used, 1);
+    ck_assert_uint_eq(b.nodes[0].tri_count, s.mesh.count);
+    bvh_finish(&b, &s.mesh);
+    ck_assert_msg(bvh_validate(&b, &s.mesh, err, sizeof err) == 0, "%s", err);
+    bvh_free(&b);
+    scene_free(&s);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("02_sah");
@@ -245,6 +262,7 @@ int main(void)
     tcase_add_test(tc, test_deterministic);
     tcase_add_test(tc, test_beats_median_on_sah);
     tcase_add_test(tc, test_builder_refuses_nan);
+    tcase_add_test(tc, test_infinite_costs_leave_a_leaf);
     suite_add_tcase(s, tc);
     return run_suite(s);
 }

@@ -233,6 +233,9 @@ int build_sweep(bvh *b, const mesh *m, const void *opts, char *err, size_t errle
         sah_split best = o->naive ? best_split_naive(m, &s, first, count, node_box(nd), o->sah)
                                   : best_split_sweep(&s, first, count, node_box(nd), o->sah);
         if (o->stop && o->stop(&best, count, o->sah, o->stop_ctx)) continue;
+        /* No cut scored below infinity: possible only with costs that overflow (the
+         * drivers refuse those), but then the node stays a leaf, not a crash. */
+        if (best.axis < 0) continue;
         partition_lists(&s, best.axis, first, count, best.left_count);
         /* The node's tri_idx range takes the chosen axis's order; the children's ranges
          * are then the first left_count and the rest. */
