@@ -517,7 +517,7 @@ int lesson_main(const lesson *L, int argc, char **argv)
         else if (!strcmp(a, "--height")) { bad = !val || parse_int(val, 1, 16384, &driver_opts.height); i++; }
         else if (!strcmp(a, "--reps")) { bad = !val || parse_int(val, 1, 1000, &driver_opts.reps); i++; }
         else if (!strcmp(a, "--warmup")) { bad = !val || parse_int(val, 0, 1000, &driver_opts.warmup); i++; }
-        else if (!strcmp(a, "--out")) { bad = !val; driver_opts.out_dir = val; i++; }
+        else if (!strcmp(a, "--out")) { bad = !val || !*val; driver_opts.out_dir = val; i++; }
         else if (!strcmp(a, "--ctrav")) { bad = !val || parse_cost(val, 0.0, &driver_opts.sah.c_trav); i++; }
         else if (!strcmp(a, "--cisect")) { bad = !val || parse_cost(val, 1e-9, &driver_opts.sah.c_isect); i++; }
         else if (!strcmp(a, "--test")) {
@@ -588,11 +588,17 @@ int lesson_main(const lesson *L, int argc, char **argv)
         report_print(&rep, stdout);
         printf("differ: hits (triangle or t) unlike brute force, of the rays checked (%s).\n",
                driver_opts.verify ? "every primary ray" : "a sample; --verify checks every ray");
+        /* An output that cannot be written fails the run (exit 2), with the message
+         * of the function that tried. */
         snprintf(path, sizeof path, "%s/%s.csv", driver_opts.out_dir, L->id);
         if (report_write_csv(&rep, path) == 0) printf("wrote %s\n", path);
+        else if (rc < 2) rc = 2;
         snprintf(path, sizeof path, "%s/%s_sah_vs_build", driver_opts.out_dir, L->id);
-        if (driver_opts.plots && plot_write(&pl, path) == 0)
-            printf("wrote %s.png (data %s.dat, script %s.gp)\n", path, path, path);
+        if (driver_opts.plots) {
+            int w = plot_write(&pl, path);   /* 1: no gnuplot, said so; not a failure */
+            if (w == 0) printf("wrote %s.png (data %s.dat, script %s.gp)\n", path, path, path);
+            else if (w < 0 && rc < 2) rc = 2;
+        }
     }
     report_free(&rep);
     free(specs);

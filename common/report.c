@@ -91,6 +91,10 @@ void report_free(report *r)
 int make_dirs(const char *path)
 {
     char buf[1024];
+    if (!*path || strlen(path) >= sizeof buf) {
+        fprintf(stderr, "'%.40s': %s folder name\n", path, *path ? "too long a" : "an empty");
+        return -1;
+    }
     snprintf(buf, sizeof buf, "%s", path);
     for (char *p = buf + 1; ; p++) {
         if (*p == '/' || *p == 0) {

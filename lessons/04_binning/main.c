@@ -223,7 +223,9 @@ int main(int argc, char **argv)
     if (excess_plot.nseries > 0 && driver_opts.plots) {
         char base[1024];
         snprintf(base, sizeof base, "%s/04_binning_excess_vs_build", driver_opts.out_dir);
-        if (plot_write(&excess_plot, base) == 0) printf("wrote %s.png (data %s.dat, script %s.gp)\n", base, base, base);
+        int w = plot_write(&excess_plot, base);
+        if (w == 0) printf("wrote %s.png (data %s.dat, script %s.gp)\n", base, base, base);
+        else if (w < 0 && rc < 2) rc = 2;
     }
     summary();
     return rc;
