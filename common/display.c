@@ -391,7 +391,14 @@ int display_raster_ids(display *d, const mesh *m, const camera *c, uint32_t *ids
          * The near plane may not cut anything in front of the eye, though: when
          * the eye is inside the bounds it goes close to the eye. */
         double far_z = zmax * (1.0 + 1e-4), near_z = zmin * (1.0 - 1e-4);
-        if (near_z < far_z * 1e-5) near_z = far_z * 1e-5;
+        if (near_z < far_z * 1e-5) {
+            /* The far plane then goes back to 1.5 zmax: with near at 1e-5 far, 24-bit
+             * depths within 0.3% of the far plane all round to 1.0, the cleared depth,
+             * and GL_LESS dropped the far walls of a box seen from inside (the check
+             * agreed on 44% of the pixels). At zmax the depth is now 1 - 3e-6. */
+            far_z = zmax * 1.5;
+            near_z = far_z * 1e-5;
+        }
         eye_space e = load_camera(d, c, d->w, d->h, near_z, far_z);
         for (uint32_t i = 0; i < m->count; i++) {
             const tri *t = &m->tris[i];

@@ -287,8 +287,10 @@ static int parse_camera(char **tok, int n, camera *cam, char *why, size_t whylen
                 snprintf(why, whylen, "camera: fov: '%s' is not a finite number", tok[i]);
                 return -1;
             }
-            if (!(c.fov_deg > 0.0f && c.fov_deg < 180.0f)) {
-                snprintf(why, whylen, "camera: fov %s is not in (0, 180) degrees", tok[i]);
+            /* Below 1 degree a pixel's step in the ray direction nears float's
+             * rounding of the direction itself (at 1e-30 every ray was the same). */
+            if (!(c.fov_deg >= 1.0f && c.fov_deg <= 179.0f)) {
+                snprintf(why, whylen, "camera: fov %s is not in [1, 179] degrees", tok[i]);
                 return -1;
             }
             i++;

@@ -251,6 +251,40 @@ START_TEST(test_raster_agrees_with_ray_tracer)
 }
 END_TEST
 
+/* The raster check from inside a box: the far walls lie near the far plane, where
+ * 24-bit depths rounded to the cleared 1.0 and lost GL_LESS (44% agreed). */
+START_TEST(test_raster_from_inside_a_box)
+{
+    static const int quad[6][4] = { { 0, 1, 3, 2 }, { 4, 6, 7, 5 }, { 0, 4, 5, 1 },
+                                    { 2, 3, 7, 6 }, { 0, 2, 6, 4 }, { 1, 5, 7, 3 } };
+    vec3 v[8];
+    for (int k = 0; k < 8; k++) v[k] = v3(k & 4 ? 1.0f : -1.0f, k & 2 ? 1.0f : -1.0f, k & 1 ? 1.0f : -1.0f);
+    mesh m;
+    ck_assert_int_eq(mesh_alloc(&m, 12), 0);
+    for (int f = 0; f < 6; f++) {
+        m.tris[2 * f] = (tri){ v[quad[f][0]], v[quad[f][1]], v[quad[f][2]] };
+        m.tris[2 * f + 1] = (tri){ v[quad[f][0]], v[quad[f][2]], v[quad[f][3]] };
+    }
+    mesh_update_centroids(&m);
+    const int w = 160, h = 120;
+    camera c = { v3(0.25f, 0.5f, 0.0f), v3(0.25f, 0.5f, -1.0f), v3(0, 1, 0), 90.0f };
+    frame f;
+    ck_assert_int_eq(frame_alloc(&f, w, h), 0);
+    render_frame_brute(&m, &c, TRI_WATERTIGHT, &f);
+    display *d = offscreen(w, h);
+    uint32_t *ids = malloc((size_t)w * h * sizeof *ids);
+    char err[256];
+    ck_assert_ptr_nonnull(ids);
+    ck_assert_msg(display_raster_ids(d, &m, &c, ids, err, sizeof err) == 0, "%s", err);
+    raster_agreement a = raster_compare(&f, &m, ids, NULL);
+    ck_assert_msg(raster_agree_percent(a) >= RASTER_AGREE_MIN, "%.2f%% agree", raster_agree_percent(a));
+    free(ids);
+    display_close(d);
+    frame_free(&f);
+    mesh_free(&m);
+}
+END_TEST
+
 /* Triangle IDs past 8 bits: colours carry all 24. */
 START_TEST(test_raster_ids_use_all_channels)
 {
@@ -537,6 +571,7 @@ TCase *tcase_display(void)
     tcase_add_loop_test(tc, test_raster_agrees_with_ray_tracer, 0,
                         (int)(sizeof raster_scenes / sizeof raster_scenes[0]));
     tcase_add_test(tc, test_raster_ids_use_all_channels);
+    tcase_add_test(tc, test_raster_from_inside_a_box);
     tcase_add_test(tc, test_window_draws_and_closes);
     tcase_add_test(tc, test_window_refused_without_display);
     return tc;

@@ -622,6 +622,8 @@ START_TEST(test_scene_file_errors)
     scene_fails("mesh ok.tri\n\n\nmesh sphere\n", "err.scene:4: a second mesh record");
     scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov 0\n", ":2:");
     scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov 180\n", ":2: camera: fov");
+    scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov 1e-30\n", ":2: camera: fov 1e-30 is not in [1, 179]");
+    scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov 179.5\n", ":2: camera: fov");
     scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov -10\n", ":2: camera: fov");
     scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov\n", ":2: camera: fov");
     scene_fails("mesh ok.tri\ncamera eye 0 0 5 target 0 0 0 fov 45 fov 50\n", ":2:");
