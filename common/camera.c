@@ -159,7 +159,7 @@ void shade_frame(const frame *f, const mesh *m, const camera *c, image *out)
 /* Black -> red -> yellow -> white as v goes 0 -> 1. */
 static void heat_colour(float v, uint8_t rgb[3])
 {
-    v = v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v;
+    v = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;      /* NaN goes to 0 too */
     rgb[0] = to_byte(3.0f * v);
     rgb[1] = to_byte(3.0f * v - 1.0f);
     rgb[2] = to_byte(3.0f * v - 2.0f);
@@ -168,7 +168,9 @@ static void heat_colour(float v, uint8_t rgb[3])
 void heat_frame(const frame *f, uint32_t scale_max, image *out)
 {
     float inv = scale_max > 0 ? 1.0f / (float)scale_max : 0.0f;
-    int legend = f->h >= 64 ? 8 : 0;          /* rows at the bottom showing the scale */
+    /* Rows at the bottom showing the scale, left to right: it needs two columns (one
+     * column made the legend's x / (w - 1) a 0 / 0). */
+    int legend = f->h >= 64 && f->w >= 2 ? 8 : 0;
     uint8_t rgb[3];
     for (int y = 0; y < f->h; y++)
         for (int x = 0; x < f->w; x++) {

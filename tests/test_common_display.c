@@ -285,6 +285,33 @@ START_TEST(test_raster_from_inside_a_box)
 }
 END_TEST
 
+/* Heat maps of every size: the legend (bottom 8 rows from a height of 64) runs
+ * black to white left to right; a picture one column wide has none (its x / (w - 1)
+ * was 0 / 0, a NaN turned into a byte: undefined, flagged by UBSan). */
+START_TEST(test_heat_frame_sizes)
+{
+    static const int sizes[][2] = { { 1, 64 }, { 1, 1 }, { 2, 64 }, { 64, 1 }, { 7, 70 } };
+    for (size_t q = 0; q < sizeof sizes / sizeof *sizes; q++) {
+        int w = sizes[q][0], h = sizes[q][1];
+        frame f;
+        image img;
+        ck_assert_int_eq(frame_alloc(&f, w, h), 0);
+        for (int i = 0; i < w * h; i++) f.nodes[i] = 10;
+        ck_assert_int_eq(image_alloc(&img, w, h), 0);
+        heat_frame(&f, 10, &img);
+        const uint8_t *last = img.rgb + 3 * ((size_t)(h - 1) * w + (w - 1));
+        if (h >= 64 && w >= 2) {
+            ck_assert(img.rgb[3 * (size_t)(h - 1) * w] == 0);              /* legend: black at the left */
+            ck_assert(last[0] == 255 && last[1] == 255 && last[2] == 255);  /* white at the right */
+        } else {
+            ck_assert(last[0] == 255 && last[1] == 255 && last[2] == 255);  /* 10 of 10: white */
+        }
+        image_free(&img);
+        frame_free(&f);
+    }
+}
+END_TEST
+
 /* Triangle IDs past 8 bits: colours carry all 24. */
 START_TEST(test_raster_ids_use_all_channels)
 {
@@ -572,6 +599,7 @@ TCase *tcase_display(void)
                         (int)(sizeof raster_scenes / sizeof raster_scenes[0]));
     tcase_add_test(tc, test_raster_ids_use_all_channels);
     tcase_add_test(tc, test_raster_from_inside_a_box);
+    tcase_add_test(tc, test_heat_frame_sizes);
     tcase_add_test(tc, test_window_draws_and_closes);
     tcase_add_test(tc, test_window_refused_without_display);
     return tc;
