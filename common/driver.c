@@ -576,8 +576,21 @@ int lesson_main(const lesson *L, int argc, char **argv)
     pl.logx = 1;
     int rc = 0, verify_failed = 0;
     for (int s = 0; s < nspecs && rc != 2; s++) {
-        char tag[64];
+        char tag[64], other[64];
         scene_tag(specs[s], tag, sizeof tag);
+        /* Two scenes of one name (d1/x.obj, d2/x.obj): the later one's rows and files
+         * get its place on the command line, or its pictures would replace the
+         * earlier one's. */
+        for (int e = 0; e < s; e++) {
+            scene_tag(specs[e], other, sizeof other);
+            if (strcmp(tag, other) == 0) {
+                char num[16];
+                snprintf(num, sizeof num, "_%d", s + 1);
+                tag[sizeof tag - sizeof num] = '\0';
+                strcat(tag, num);
+                break;
+            }
+        }
         /* With several scenes, output files carry the scene's name. */
         int r = run_scene(L, specs[s], tag, nspecs > 1, &rep, &pl, &verify_failed);
         if (r > rc) rc = r;

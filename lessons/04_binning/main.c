@@ -177,16 +177,17 @@ int main(int argc, char **argv)
     /* --bins K and --adaptive decide the builders, which lesson_main needs before it
      * parses the command line: read them now with the same parser, skipping the
      * values of the other options (a bad value is left for lesson_main to report). */
+    int bins_bad = 0;
     for (int i = 1; i < argc; i++) {
         if (driver_option_takes_value(argv[i])) i++;
         else if (!strcmp(argv[i], "--threads")) i++;
         else if ((!strcmp(argv[i], "--bins") || !strcmp(argv[i], "--adaptive")) && parse_option(argc, argv, &i) < 0)
-            one_k = 0;
+            one_k = 0, bins_bad = 1;
     }
     int nv = 0;
     static char one_name[16];
     static binned_options one;
-    if (one_adaptive && one_k == 0) {
+    if (one_adaptive && one_k == 0 && !bins_bad) {
         fprintf(stderr, "04_binning: --adaptive goes with --bins K (the whole curve has K%da already)\n", BINS_DEFAULT);
         return 2;
     }
