@@ -173,7 +173,7 @@ static uint32_t subtree_depth(const bvh *b)
 
 void bvh_finish(bvh *b, const mesh *m)
 {
-    b->depth = subtree_depth(b);
+    if (b->depth == 0) b->depth = subtree_depth(b);     /* 0: the builder did not say */
     /* Triangles in leaf order: random rays spent most of a triangle test waiting for
      * m->tris[tri_idx[i]], a load from anywhere in the mesh; in order, a leaf's
      * triangles share cache lines and the prefetcher sees them coming. */

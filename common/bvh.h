@@ -25,7 +25,8 @@ typedef struct {
     uint32_t nodes_used, nodes_cap;
     uint32_t *tri_idx;
     uint32_t tri_count;
-    uint32_t depth;          /* levels below the root; set by bvh_finish */
+    uint32_t depth;          /* levels below the root: set by the builder, or (when it left 0) by
+                              * bvh_finish; bvh_validate checks it */
     /* The mesh's triangles copied in tri_idx order by bvh_finish, so that a leaf's
      * triangles lie side by side in memory: tris[i] is m->tris[tri_idx[i]].
      * Traversal reads these when present (NULL: through tri_idx). */
@@ -66,8 +67,9 @@ uint32_t bvh_split_node(bvh *b, const mesh *m, uint32_t node, uint32_t left_coun
 /* The same, for a builder that already knows the children's boxes (a sweep or the
  * bins computed them): no second pass over the triangles. */
 uint32_t bvh_split_node_boxes(bvh *b, uint32_t node, uint32_t left_count, aabb left_box, aabb right_box);
-/* Call when the build is done: compute depth and copy the triangles into leaf order
- * (bvh.tris). A mesh whose vertices change afterwards needs bvh_finish again.
+/* Call when the build is done: compute depth (unless the builder set it) and copy
+ * the triangles into leaf order (bvh.tris). A mesh whose vertices change afterwards
+ * needs bvh_finish again.
  * Without memory for the copy, traversal goes through tri_idx. */
 void bvh_finish(bvh *b, const mesh *m);
 

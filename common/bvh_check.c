@@ -10,7 +10,7 @@ int bvh_validate(const bvh *b, const mesh *m, char *err, size_t errlen)
 {
     int rc = -1;
     uint8_t *seen_node = NULL, *seen_tri = NULL;
-    uint32_t *stack = NULL;
+    uint32_t *stack = NULL, *level = NULL;
     if (b->tri_count != m->count) {
         snprintf(err, errlen, "tree has %u triangles, mesh has %u", b->tri_count, m->count);
         return -1;
@@ -29,10 +29,11 @@ int bvh_validate(const bvh *b, const mesh *m, char *err, size_t errlen)
     seen_node = calloc(b->nodes_used, 1);
     seen_tri = calloc(m->count, 1);
     stack = malloc((size_t)b->nodes_used * sizeof *stack);
-    if (!seen_node || !seen_tri || !stack) FAIL("out of memory");
+    level = calloc(b->nodes_used, sizeof *level);
+    if (!seen_node || !seen_tri || !stack || !level) FAIL("out of memory");
 
     /* Walk from the root: every node reachable once, every triangle referenced once. */
-    uint32_t sp = 0, reached = 0, tris_seen = 0;
+    uint32_t sp = 0, reached = 0, tris_seen = 0, deepest = 0;
     stack[sp++] = 0;
     while (sp > 0) {
         uint32_t i = stack[--sp];
@@ -40,6 +41,7 @@ int bvh_validate(const bvh *b, const mesh *m, char *err, size_t errlen)
         if (seen_node[i]) FAIL("node %u is reachable twice", i);
         seen_node[i] = 1;
         reached++;
+        if (level[i] > deepest) deepest = level[i];
         aabb box = node_box(n);
         if (n->tri_count > 0) {
             if ((uint64_t)n->left_first + n->tri_count > b->tri_count)
@@ -64,15 +66,21 @@ int bvh_validate(const bvh *b, const mesh *m, char *err, size_t errlen)
                     FAIL("node %u does not contain its child %u", i, l + c);
             stack[sp++] = l;
             stack[sp++] = l + 1;
+            level[l] = level[l + 1] = level[i] + 1;
         }
     }
     if (tris_seen != m->count) FAIL("%u of %u triangles are in no leaf", m->count - tris_seen, m->count);
     if (reached != b->nodes_used) FAIL("%u of %u nodes are unreachable", b->nodes_used - reached, b->nodes_used);
+    /* Traversal sizes its stack from depth: one too small overruns it. (0: not
+     * known yet, before bvh_finish.) */
+    if (b->depth != 0 && b->depth != deepest)
+        FAIL("depth is %u, but the tree has %u levels below the root", b->depth, deepest);
     rc = 0;
 out:
     free(seen_node);
     free(seen_tri);
     free(stack);
+    free(level);
     return rc;
 }
 

@@ -396,6 +396,7 @@ START_TEST(test_threads_same_tree)
                               "%s: %d threads (adaptive %d), nodes differ", specs[s], t, adaptive);
                 ck_assert_msg(memcmp(many.tri_idx, one.tri_idx, one.tri_count * sizeof *one.tri_idx) == 0,
                               "%s: %d threads (adaptive %d), tri_idx differs", specs[s], t, adaptive);
+                ck_assert_uint_eq(many.depth, one.depth);        /* from the threads' tasks */
                 bvh_free(&many);
             }
             bvh_finish(&one, &sc.mesh);
@@ -534,6 +535,49 @@ START_TEST(test_tiny_scales_bin_as_well_as_the_sweep)
 }
 END_TEST
 
+/* The depth the builder records (from its tasks) is the tree's: bvh_finish no
+ * longer walks the tree for it, and traversal sizes its stack from it. Checked
+ * against a walk of the finished tree, on ordinary scenes and a chain of nested
+ * triangles (the bins peel off a few per level: 36 levels for 100). */
+START_TEST(test_recorded_depth_is_the_trees)
+{
+    static const char *const specs[] = { "random:3000:5", "sphere:2000", "identical:50", "single", "empty" };
+    char err[256];
+    for (size_t s = 0; s <= sizeof specs / sizeof specs[0]; s++) {
+        scene sc;
+        mesh *m = &sc.mesh;
+        if (s < sizeof specs / sizeof specs[0]) {
+            ck_assert_msg(scene_load(specs[s], &sc, err, sizeof err) == 0, "%s", err);
+        } else {
+            /* Triangle i spans [0, 2^-i] on every axis: each split peels off one. */
+            ck_assert_int_eq(mesh_alloc(m, 100), 0);
+            for (uint32_t i = 0; i < 100; i++) {
+                float e = ldexpf(1.0f, -(int)i);
+                m->tris[i] = (tri){ v3(0, 0, 0), v3(e, 0, e), v3(0, e, e) };
+            }
+            mesh_update_centroids(m);
+        }
+        for (int threads = 1; threads <= 2; threads++) {
+            bvh b;
+            binned_options o = { SAH_DEFAULT, BINS_DEFAULT, threads, 1 };
+            ck_assert_int_eq(build_binned(&b, m, &o, err, sizeof err), 0);
+            uint32_t recorded = b.depth;
+            b.depth = 0;                                 /* now bvh_finish walks the tree */
+            bvh_finish(&b, m);
+            ck_assert_msg(recorded == b.depth, "scene %zu: recorded %u, walked %u", s, recorded, b.depth);
+            if (s == sizeof specs / sizeof specs[0]) ck_assert_uint_ge(b.depth, 30);   /* a deep one */
+            b.depth = recorded + 1;
+            if (m->count > 0) ck_assert_int_ne(bvh_validate(&b, m, err, sizeof err), 0);   /* validate checks it */
+            b.depth = recorded;
+            ck_assert_msg(bvh_validate(&b, m, err, sizeof err) == 0, "%s", err);
+            bvh_free(&b);
+        }
+        if (s < sizeof specs / sizeof specs[0]) scene_free(&sc);
+        else mesh_free(m);
+    }
+}
+END_TEST
+
 /* binned_split_task decides a node of two triangles without bins: the one split
  * there is, or a leaf. Over two-triangle meshes that touch, overlap, lie apart,
  * coincide or share a centroid, the build must decide as binned_best_split and
@@ -624,6 +668,7 @@ int main(void)
     tcase_add_test(tc, test_deterministic_and_sah_terminated);
     tcase_add_test(tc, test_two_triangle_nodes_decided_as_the_bins_would);
     tcase_add_test(tc, test_tiny_scales_bin_as_well_as_the_sweep);
+    tcase_add_test(tc, test_recorded_depth_is_the_trees);
     tcase_add_test(tc, test_refuses_bad_input);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -257,27 +257,30 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     kids[1] = right_first ? l : r;
     /* Reserved slots (binning_threads.c): a subtree of n triangles has at most 2n-2
      * descendants. This pair took the first two; then come kids[0]'s, then kids[1]'s. */
+    kids[0].depth = kids[1].depth = t->depth + 1;
     kids[0].desc = t->desc + 2;
     kids[1].desc = t->desc + 2 + 2 * ((right_first ? count - left : left) - 1);
     return 1;
 }
 
-void binned_build_subtree(binned_build *B, binned_task t, bin_set *bins)
+uint32_t binned_build_subtree(binned_build *B, binned_task t, bin_set *bins)
 {
     /* Depth first, the smaller child first while the other waits on the stack. Each
      * waiting task stands beside a node at most half its parent's size, so the
      * stack never holds more than log2(N) < 31 of them, however deep the tree. */
     binned_task stack[32];
     int sp = 0;
+    uint32_t deepest = t.depth;
     for (;;) {
         binned_task kids[2];
+        if (t.depth > deepest) deepest = t.depth;
         if (binned_split_task(B, &t, bins, kids)) {
             if (B->share && B->b->nodes[kids[1].node].tri_count >= SHARE_MIN) B->share(B, kids[1]);
             else stack[sp++] = kids[1];
             t = kids[0];
             continue;
         }
-        if (sp == 0) return;
+        if (sp == 0) return deepest;
         t = stack[--sp];
     }
 }
@@ -308,7 +311,7 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
     }
     int threads = n >= THREADS_MIN_TRIS ? o->threads : 1;
     box4 bounds;
-    binned_task root = { 0, 1, { { 0 }, { 0 } } };
+    binned_task root = { 0, 1, 0, { { 0 }, { 0 } } };
     if (threads > 1) refs_make_threads(m, refs, b->tri_idx, threads, &bounds, &root.cb);
     else refs_make(m, refs, b->tri_idx, 0, n, &bounds, &root.cb);
     for (int a = 0; a < 3; a++)
@@ -328,12 +331,14 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
     b->tri_count = n;
     b->nodes_used = 1;
     binned_build B = { b, refs, o->bins, o->adaptive != 0, o->sah, NULL, NULL };
+    /* The depth, known from the tasks, spares bvh_finish its walk of the tree (4%
+     * of the elephant's build and finish). */
     if (threads > 1) {
-        binned_build_threads(&B, root, threads);
+        b->depth = binned_build_threads(&B, root, threads);
     } else {
         bin_set bins;                /* 28 KB */
         bin_set_clear(&bins);
-        binned_build_subtree(&B, root, &bins);
+        b->depth = binned_build_subtree(&B, root, &bins);
     }
     free(refs);
     return 0;

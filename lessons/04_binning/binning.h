@@ -197,6 +197,7 @@ uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const b
 typedef struct {
     uint32_t node;              /* its slot; its box, first and count are in the node */
     uint32_t desc;              /* threaded layout: the first slot reserved for its descendants */
+    uint32_t depth;             /* its level below the root: the tree's depth comes from these */
     box4 cb;                    /* step 2: bounds of its centroids, from its parent's partition */
 } binned_task;
 
@@ -216,12 +217,13 @@ struct binned_build {
 /* Split the node of task t, or leave it a leaf (return 0). On a split, kids[0] is
  * the child to build first (fewer triangles, left on a tie) and kids[1] the other. */
 int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binned_task kids[2]);
-/* Build everything below task t, depth first. */
-void binned_build_subtree(binned_build *B, binned_task t, bin_set *bins);
+/* Build everything below task t, depth first; return the deepest level of the
+ * nodes it made (t's own when it stays a leaf; tasks handed to share() not counted). */
+uint32_t binned_build_subtree(binned_build *B, binned_task t, bin_set *bins);
 /* build_binned with threads > 1 uses these two (binning_threads.c): refs_make with
  * the triangles shared out among the threads, and binned_build_subtree of the root
  * with subtrees as tasks. B has everything but share and pool. */
 void refs_make_threads(const mesh *m, prim_ref *refs, uint32_t *idx, int threads, box4 *bounds, box4 *cbounds);
-void binned_build_threads(binned_build *B, binned_task root, int threads);
+uint32_t binned_build_threads(binned_build *B, binned_task root, int threads);
 
 #endif

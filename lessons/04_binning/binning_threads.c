@@ -46,6 +46,7 @@ typedef struct {
     uint32_t *idx;
     int id, threads;
     box4 bounds, cbounds;
+    uint32_t deepest;           /* task_worker: the deepest level of the nodes it made */
 } worker;
 
 /* Run fn on every worker, worker 0 on this thread. A thread that cannot be started
@@ -89,6 +90,7 @@ static void *task_worker(void *arg)
     pool *P = w->B->pool;
     bin_set bins;                               /* 28 KB of this thread's stack */
     bin_set_clear(&bins);
+    w->deepest = 0;
     pthread_mutex_lock(&P->lock);
     for (;;) {
         while (P->n == 0 && P->busy > 0) pthread_cond_wait(&P->wake, &P->lock);
@@ -96,7 +98,8 @@ static void *task_worker(void *arg)
         binned_task t = P->tasks[--P->n];
         P->busy++;
         pthread_mutex_unlock(&P->lock);
-        binned_build_subtree(w->B, t, &bins);
+        uint32_t d = binned_build_subtree(w->B, t, &bins);
+        if (d > w->deepest) w->deepest = d;
         pthread_mutex_lock(&P->lock);
         if (--P->busy == 0 && P->n == 0) pthread_cond_broadcast(&P->wake);
     }
@@ -138,7 +141,7 @@ static uint32_t compact(bvh_node *nodes)
     return used;
 }
 
-void binned_build_threads(binned_build *B, binned_task root, int threads)
+uint32_t binned_build_threads(binned_build *B, binned_task root, int threads)
 {
     pool P;
     uint32_t n = B->b->nodes[root.node].tri_count;
@@ -146,8 +149,7 @@ void binned_build_threads(binned_build *B, binned_task root, int threads)
     if (!P.tasks) {                             /* no pool: build on this thread */
         bin_set bins;
         bin_set_clear(&bins);
-        binned_build_subtree(B, root, &bins);
-        return;
+        return binned_build_subtree(B, root, &bins);
     }
     pthread_mutex_init(&P.lock, NULL);
     pthread_cond_init(&P.wake, NULL);
@@ -165,4 +167,7 @@ void binned_build_threads(binned_build *B, binned_task root, int threads)
     B->b->nodes_used = compact(B->b->nodes);
     B->share = NULL;
     B->pool = NULL;
+    uint32_t deepest = 0;
+    for (int i = 0; i < threads; i++) if (w[i].deepest > deepest) deepest = w[i].deepest;
+    return deepest;
 }
