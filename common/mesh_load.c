@@ -182,7 +182,9 @@ char *load_next_content(reader *r)
  * finite float; strtod's ERANGE overflow gives HUGE_VAL, caught by the same test. */
 /* strtof rounds the decimal to float once (strtod then a cast would round twice,
  * off by an ulp next to a midpoint), and gives inf past the float range: so the
- * 9-digit 3.40282347e+38, which rounds to FLT_MAX, is accepted, and 1e39 is not. */
+ * 9-digit 3.40282347e+38, which rounds to FLT_MAX, is accepted, and 1e39 is not.
+ * It also reads C99's hexadecimal floats (0x1p-3, printf's %a), which write a float
+ * exactly; they are kept on purpose (a fuzz seed has one). */
 int load_parse_float(reader *r, char **p, float *out, const char *what)
 {
     char *s = skip_blank(*p), *end;
