@@ -146,7 +146,7 @@ scenes:
 # The pictures the README shows, two per lesson, of the bunny (scenes/bunny.scene)
 # drawn offscreen as the lesson draws them: boxes.png, each builder's boxes at depth
 # 3 over its picture, and heat.png, the builders' heat maps of nodes visited on one
-# scale. Small (384x288 a builder) so that they stay well under 200 KB.
+# scale. Small (384x288 a builder) so that they stay under 300 KB each.
 SHOT_OPTS := --reps 1 --warmup 0 --width 384 --height 288
 screenshots: $(LESSON_BINS)
 	@sh scenes/fetch_meshes.sh >/dev/null || { echo "screenshots: the bunny is needed: run 'make scenes'"; exit 1; }

@@ -4,7 +4,8 @@
  *   interior (tri_count == 0): children are nodes[left_first] and nodes[left_first + 1];
  *   leaf     (tri_count >  0): triangles tri_idx[left_first .. left_first + tri_count - 1].
  * The root is node 0, and children are always allocated after their parent, so a
- * parent's index is smaller than its children's (lesson 05's refit relies on it).
+ * parent's index is smaller than its children's (a refit in reverse node order, slides
+ * 22-26 and not written yet, would rely on it).
  * Builders partition tri_idx in place; the mesh itself is never reordered, but
  * bvh_finish keeps a copy of its triangles in leaf order for traversal. */
 #ifndef PBVH_BVH_H

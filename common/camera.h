@@ -49,7 +49,7 @@ void render_frame_brute(const mesh *m, const camera *c, tri_test test, frame *f)
 /* Headlight shading: |N.D|, with misses dark blue. */
 void shade_frame(const frame *f, const mesh *m, const camera *c, image *out);
 /* Heat map of f->nodes on a fixed scale [0, scale_max] (black-red-yellow-white),
- * with a legend bar along the bottom rows. */
+ * with a legend bar along the bottom rows (from a height of 64 and a width of 2). */
 void heat_frame(const frame *f, uint32_t scale_max, image *out);
 uint32_t frame_max_nodes(const frame *f);
 

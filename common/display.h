@@ -137,7 +137,7 @@ static inline double raster_agree_percent(raster_agreement a)
     "  O                box overlay on/off\n" \
     "  ] / [            show deeper / shallower boxes; Shift: widen / narrow the range\n" \
     "  P                screenshot to the out folder\n" \
-    "  Space, .         pause / step the animation (lessons 05-07)\n" \
+    "  Space, .         kept for pausing / stepping animations (later lessons)\n" \
     "  H                print these keys\n" \
     "  Esc, Q           close the window\n"
 

@@ -487,6 +487,18 @@ const char *against_claim(double measured, double claimed, int higher_is_better)
     return (q > 1.1) == (higher_is_better != 0) ? "better than claimed" : "short of the claim";
 }
 
+int driver_int_option(int argc, char **argv, int *i, const char *name, long lo, long hi, long *out)
+{
+    if (strcmp(argv[*i], name) != 0) return 0;
+    if (*i + 1 >= argc) return -1;
+    char *end;
+    const char *s = argv[++*i];
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || v < lo || v > hi) return -1;
+    *out = v;
+    return 1;
+}
+
 int driver_option_takes_value(const char *a)
 {
     static const char *const with_value[] = { "--frames", "--level", "--width", "--height", "--reps", "--warmup",

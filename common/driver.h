@@ -80,6 +80,10 @@ const char *against_claim(double measured, double claimed, int higher_is_better)
  * builders) skips their values with it, so that a value is never taken for an
  * option (--out --adaptive names a folder). */
 int driver_option_takes_value(const char *a);
+/* For a lesson's parse_option: when argv[*i] is `name`, read the integer after it
+ * into *out (lo..hi) and step *i past it: 1, or -1 when the value is missing or bad;
+ * 0 when argv[*i] is another option. */
+int driver_int_option(int argc, char **argv, int *i, const char *name, long lo, long hi, long *out);
 
 /* Runs the lesson; returns the process exit status: 0 fine, 1 a check failed
  * (invalid tree, hits that differ, or --verify-raster below RASTER_AGREE_MIN),

@@ -6,7 +6,7 @@
  *    "accept" form (!(t >= tmin)) so that a NaN rejects.
  *  - The watertight test of Woop, Benthin and Wald (JCGT 2013): no ray slips through
  *    the shared edge of two triangles, at the price of a per-ray shear set-up.
- * Both accept t in [RAY_TMIN, ray.t] and report both sides of a triangle. */
+ * Both accept t in (RAY_TMIN, h->t] and report both sides of a triangle. */
 #ifndef PBVH_RAY_H
 #define PBVH_RAY_H
 
@@ -35,7 +35,7 @@ typedef struct {
     vec3 hs, ihs;
     int scaled;
     int sign[3];        /* signbit(d) per axis: the slab test's near plane is max when set */
-    /* Shear constants of the watertight test (see ray_prepare). */
+    /* Shear constants of the watertight test (set by ray_make). */
     int kx, ky, kz;
     float sx, sy, sz;
 } ray;

@@ -45,7 +45,7 @@ typedef struct {
 extern const builtin_scene builtin_scenes[];
 const builtin_scene *builtin_find(const char *name);
 
-int gen_random(mesh *m, uint32_t count, uint64_t seed);     /* random small triangles in a unit cube */
+int gen_random(mesh *m, uint32_t count, uint64_t seed);     /* random small triangles in [-1,1]^3 */
 int gen_sphere(mesh *m, uint32_t count, uint64_t seed);     /* tessellated unit sphere */
 int gen_torus(mesh *m, uint32_t count, uint64_t seed);      /* tessellated torus */
 int gen_terrain(mesh *m, uint32_t count, uint64_t seed);    /* height field of random hills */

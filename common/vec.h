@@ -55,8 +55,10 @@ static inline vec3 v3_normalize(vec3 a)
     double len = v3_length_d(a);
     return len > 0.0 ? v3((float)(a.x / len), (float)(a.y / len), (float)(a.z / len)) : a;
 }
-/* Component-wise min and max written as comparisons, so a NaN operand is dropped
- * in favour of the other one (fminf would do the same, but slower at -O2). */
+/* Component-wise min and max written as comparisons (one minss or maxss at -O2,
+ * where fminf is a call). A NaN in a drops it: b comes back; a NaN in b comes back
+ * itself (fminf would drop either). Builders never see a NaN: meshes are checked
+ * for them first. */
 static inline float f_min(float a, float b) { return a < b ? a : b; }
 static inline float f_max(float a, float b) { return a > b ? a : b; }
 static inline vec3 v3_min(vec3 a, vec3 b) { return v3(f_min(a.x, b.x), f_min(a.y, b.y), f_min(a.z, b.z)); }

@@ -87,8 +87,8 @@ END_TEST
 START_TEST(test_naive_reciprocal_goes_out_of_range)
 {
     /* The naive form (int)((c - cmin) * (K / (cmax - cmin))) in float, at c == cmax,
-     * against ours, on random ranges: the naive one is out of range often
-     * (REFERENCES.md measured ~79%), ours never. */
+     * against ours, on random ranges: the naive one is out of range often (88%
+     * here, printed below), ours never. */
     rng r = rng_seed(7);
     int naive_out = 0, ours_out = 0, n = 100000;
     for (int i = 0; i < n; i++) {

@@ -10,15 +10,17 @@
  *          build/01_median bunny --verify-raster (hits against OpenGL's raster)
  * Prints:  one row per builder: build ms, nodes, depth, SAH cost, render ms,
  *          Mrays/s, nodes and triangles tested per ray, hits unlike brute force.
- * Writes:  drawn offscreen by OpenGL, both builders side by side (midpoint left):
- *          out/01_median_shaded.png, out/01_median_heat.png (nodes visited, one
- *          scale), out/01_median_heat_tris.png (triangles tested),
- *          out/01_median_boxes.png (boxes at depth 3; --level L[:M] for others),
- *          out/01_median.csv; with --verify-raster out/01_median_raster_diff.png.
- * Keys:    (--window) W A S D R F move, arrows or left-drag look, B builder,
- *          V or 1 2 3 view (shaded, heat of nodes, heat of triangles), O boxes
- *          on/off, ] [ deeper/shallower boxes (Shift: widen/narrow the range),
- *          P screenshot to out/, H list the keys, Esc or Q close. */
+ * Writes:  drawn offscreen by OpenGL: out/01_median_shaded.png (the first builder's
+ *          picture), and with both builders side by side (midpoint left)
+ *          out/01_median_heat.png (nodes visited, one scale),
+ *          out/01_median_heat_tris.png (triangles tested), out/01_median_boxes.png
+ *          (boxes at depth 3; --level L[:M] for others); out/01_median.csv; with
+ *          --verify-raster out/01_median_raster_diff.png. With several scenes the
+ *          pictures carry the scene's name (out/01_median_bunny_heat.png).
+ * Keys:    (--window) W A S D R F move, arrows or left-drag look, B / Shift+B next /
+ *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
+ *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
+ *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close. */
 #include <stdlib.h>
 #include <string.h>
 #include "common/driver.h"
@@ -29,13 +31,10 @@ static median_options median = { SPLIT_MEDIAN, MEDIAN_MAX_LEAF_DEFAULT };
 
 static int parse_option(int argc, char **argv, int *i)
 {
-    if (strcmp(argv[*i], "--max-leaf") != 0) return 0;
-    if (*i + 1 >= argc) return -1;
-    char *end;
-    long v = strtol(argv[++*i], &end, 10);
-    if (*end || v < 1 || v > 1000000) return -1;
-    midpoint.max_leaf = median.max_leaf = (uint32_t)v;
-    return 1;
+    long v;
+    int r = driver_int_option(argc, argv, i, "--max-leaf", 1, 1000000, &v);
+    if (r == 1) midpoint.max_leaf = median.max_leaf = (uint32_t)v;
+    return r;
 }
 
 int main(int argc, char **argv)

@@ -11,14 +11,6 @@
 #include <stdlib.h>
 #include "median.h"
 
-/* Order two triangles by centroid on one axis; ties go to the lower index, so the
- * result never depends on the order the index array happens to be in. */
-static inline int centroid_less(const mesh *m, int axis, uint32_t a, uint32_t b)
-{
-    float ca = v3_axis(m->centroids[a], axis), cb = v3_axis(m->centroids[b], axis);
-    return ca < cb || (ca == cb && a < b);
-}
-
 static inline void swap_idx(uint32_t *a, uint32_t *b) { uint32_t t = *a; *a = *b; *b = t; }
 
 void select_by_centroid(uint32_t *idx, const mesh *m, int axis, uint32_t count, uint32_t k)

@@ -17,6 +17,15 @@ typedef struct {
 /* Builder for the lesson driver: opts points to a median_options. */
 int build_median(bvh *b, const mesh *m, const void *opts, char *err, size_t errlen);
 
+/* The order the builders split by: triangle a before b along `axis` when its
+ * centroid is smaller; ties go to the lower index, so the result never depends on
+ * the order the index array happens to be in. (Lesson 02's naive sweep uses it.) */
+static inline int centroid_less(const mesh *m, int axis, uint32_t a, uint32_t b)
+{
+    float ca = v3_axis(m->centroids[a], axis), cb = v3_axis(m->centroids[b], axis);
+    return ca < cb || (ca == cb && a < b);
+}
+
 /* Reorder tri_idx[first .. first+count-1] so that the k-th position holds the triangle
  * of k-th smallest centroid on `axis` (ties: lower triangle index first), smaller
  * ones before it and larger after it. Expected O(count). */

@@ -16,12 +16,16 @@
  * Prints:  the driver's table (build ms, nodes, depth, SAH cost, SAH/best, render ms,
  *          Mrays/s, nodes and triangles tested per ray, hits unlike brute force),
  *          then the slide-15 check per scene.
- * Writes:  drawn offscreen by OpenGL, the builders side by side: out/02_sah_shaded.png,
- *          out/02_sah_heat.png (nodes visited, one scale), out/02_sah_heat_tris.png
- *          (triangles tested), out/02_sah_boxes.png (boxes at depth 3), out/02_sah.csv,
- *          out/02_sah_sah_vs_build.png (SAH cost against build time, by gnuplot).
- * Keys:    none of its own; with --window the driver's (B next builder, V view, O
- *          boxes, ...; `build/02_sah --help` lists them).
+ * Writes:  drawn offscreen by OpenGL: out/02_sah_shaded.png (the first builder's),
+ *          and with the builders side by side out/02_sah_heat.png (nodes visited, one
+ *          scale), out/02_sah_heat_tris.png (triangles tested), out/02_sah_boxes.png
+ *          (boxes at depth 3); out/02_sah.csv, out/02_sah_sah_vs_build.png (SAH cost
+ *          against build time, by gnuplot). With several scenes the pictures carry
+ *          the scene's name.
+ * Keys:    (--window, the driver's) W A S D R F move, arrows or left-drag look, B / Shift+B next /
+ *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
+ *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
+ *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close.
  * The naive O(N^2)-per-node sweep runs by default only on scenes of at most
  * NAIVE_MAX_TRIS (5000) triangles, and is skipped with a note above; --naive runs it
  * everywhere (one build took 8 s on the 20k-triangle dragon and 148 s on the 75k
@@ -47,13 +51,10 @@ static int parse_option(int argc, char **argv, int *i)
 {
     /* The variants are read only after the options, so this lifts the limit. */
     if (strcmp(argv[*i], "--naive") == 0) { variants[NAIVE].max_tris = 0; return 1; }
-    if (strcmp(argv[*i], "--max-leaf") != 0) return 0;
-    if (*i + 1 >= argc) return -1;
-    char *end;
-    long v = strtol(argv[++*i], &end, 10);
-    if (*end || v < 1 || v > 1000000) return -1;
-    midpoint.max_leaf = median.max_leaf = (uint32_t)v;
-    return 1;
+    long v;
+    int r = driver_int_option(argc, argv, i, "--max-leaf", 1, 1000000, &v);
+    if (r == 1) midpoint.max_leaf = median.max_leaf = (uint32_t)v;
+    return r;
 }
 
 /* Slide 15, checked: the sweep against both lesson-01 builders on this scene. */

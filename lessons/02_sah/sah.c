@@ -31,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "sah.h"
+#include "lessons/01_median/median.h"   /* centroid_less */
 
 /* A triangle as the sweep sees it: its bounds (computed once) and its index. The
  * sweeps read these in order, so a node's range streams through the cache. */
@@ -78,13 +79,6 @@ static void sort_axis(const mesh *m, int axis, tri_ref *out, uint64_t *a, uint64
     }
 }
 
-/* The same order as a comparison, for the naive foil: does triangle a come before
- * triangle b along axis? */
-static inline int centroid_before(const mesh *m, int axis, uint32_t a, uint32_t b)
-{
-    float ca = v3_axis(m->centroids[a], axis), cb = v3_axis(m->centroids[b], axis);
-    return ca < cb || (ca == cb && a < b);
-}
 
 static void scratch_free(sweep_scratch *s)
 {
@@ -165,7 +159,7 @@ static sah_split best_split_naive(const mesh *m, sweep_scratch *s, uint32_t firs
             aabb left = aabb_empty(), right = aabb_empty();
             uint32_t n_left = 0;
             for (uint32_t i = 0; i < n; i++) {
-                if (centroid_before(m, axis, all[i].tri, cut)) { left = aabb_union(left, all[i].box); n_left++; }
+                if (centroid_less(m, axis, all[i].tri, cut)) { left = aabb_union(left, all[i].box); n_left++; }
                 else right = aabb_union(right, all[i].box);
             }
             sah_split c = { axis, n_left, sah_split_cost(p, aabb_area(left), n_left, aabb_area(right), n - n_left, a_parent) };

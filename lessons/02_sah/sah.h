@@ -13,7 +13,7 @@
  * axis = -1 when there is none (fewer than 2 triangles). */
 typedef struct { int axis; uint32_t left_count; double cost; } sah_split;
 
-/* cost = C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P  (REFERENCES.md, slides 9-11).
+/* cost = C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P  (MacDonald & Booth 1990; slides 9-11).
  * The areas make A_L/A_P the chance that a ray through the parent hits the left
  * child. a_parent must be > 0; the builder never calls this for a node of zero area. */
 static inline double sah_split_cost(sah_params p, double a_left, uint32_t n_left,

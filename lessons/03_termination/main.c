@@ -16,12 +16,16 @@
  * Prints:  the driver's table (build ms, nodes, depth, largest leaf, KiB, SAH cost,
  *          SAH/best, render ms, Mrays/s, nodes and triangles tested per ray, hits
  *          unlike brute force), then the per-scene notes above.
- * Writes:  drawn offscreen by OpenGL, the builders side by side:
- *          out/03_termination_shaded.png, _heat.png (nodes visited; the poster's
- *          forced subtrees show up bright), _heat_tris.png (triangles tested),
- *          _boxes.png, out/03_termination.csv, out/03_termination_sah_vs_build.png.
- * Keys:    none of its own; with --window the driver's (B next builder, V view, O
- *          boxes, ...; `build/03_termination --help` lists them).
+ * Writes:  drawn offscreen by OpenGL: out/03_termination_shaded.png (the first
+ *          builder's), and with the builders side by side _heat.png (nodes visited;
+ *          the poster's forced subtrees show up bright), _heat_tris.png (triangles
+ *          tested), _boxes.png; out/03_termination.csv,
+ *          out/03_termination_sah_vs_build.png. With several scenes the pictures
+ *          carry the scene's name.
+ * Keys:    (--window, the driver's) W A S D R F move, arrows or left-drag look, B / Shift+B next /
+ *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
+ *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
+ *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close.
  * Lesson 02's O(N^2)-per-node naive sweep (same tree as "sweep") runs on scenes of at
  * most NAIVE_MAX_TRIS (5000) triangles; --naive runs it on every scene (slow above
  * ~20k triangles). */
@@ -50,11 +54,9 @@ static int parse_option(int argc, char **argv, int *i)
 {
     /* The variants are read only after the options, so this lifts the limit. */
     if (strcmp(argv[*i], "--naive") == 0) { variants[NAIVE].max_tris = 0; return 1; }
-    if (strcmp(argv[*i], "--max-leaf") != 0) return 0;
-    if (*i + 1 >= argc) return -1;
-    char *end;
-    long v = strtol(argv[++*i], &end, 10);
-    if (*end || v < 1 || v > 1000000) return -1;
+    long v;
+    int r = driver_int_option(argc, argv, i, "--max-leaf", 1, 1000000, &v);
+    if (r != 1) return r;
     max_leaf = midpoint.max_leaf = median.max_leaf = (uint32_t)v;
     snprintf(max_name, sizeof max_name, "sweep-max%ld", v);
     return 1;

@@ -3,7 +3,8 @@
  * What it shows: lesson 02 finds the best SAH plane exactly, by sorting; here each
  * node's centroid range is cut into K equal bins per axis, every triangle is counted
  * into its bin in one pass over the node, and only the K-1 planes between bins are
- * scored. A node costs O(N + K) instead of O(N log N), and the tree loses little:
+ * scored. No sort is needed (lesson 02 sorts once, O(N log N), and then walks each
+ * node's sorted lists); a node costs O(N + K), and the tree loses little:
  * main.c measures how little, against K. Lesson 03's sah_split_worth_it ends the
  * recursion. The six steps of slide 31 are marked "Step n" below.
  *

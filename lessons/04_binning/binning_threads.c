@@ -14,8 +14,8 @@
  * result is the one-thread tree, byte for byte (tests/test_04_binning.c checks).
  *
  * Work is shared through a pool: a thread keeps building its task depth first,
- * and puts any child of at least SHARE_MIN triangles into the pool for whoever is
- * idle. The first split (the root's binning, N triangles on one thread) is the part
+ * and puts the child it would build second (kids[1], the larger), when it has at
+ * least SHARE_MIN triangles, into the pool for whoever is idle. The first split (the root's binning, N triangles on one thread) is the part
  * that cannot be shared. */
 #include <assert.h>
 #include <pthread.h>

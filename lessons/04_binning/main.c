@@ -25,7 +25,10 @@
  *          build ms, one line per scene) and out/04_binning_excess_vs_build.png
  *          (SAH excess over the sweep in % against build ms: one point per K, one
  *          line per scene; K32a as separate points, one per scene).
- * Keys:    none of its own; with --window the driver's (`--help` lists them).
+ * Keys:    (--window, the driver's) W A S D R F move, arrows or left-drag look, B / Shift+B next /
+ *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
+ *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
+ *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close.
  * Speed against Intel Embree, two threads and traversal: `make bench`
  * (lessons/04_binning/bench.c). */
 #include <stdio.h>
@@ -65,15 +68,11 @@ static int one_adaptive = 0;
 static int parse_option(int argc, char **argv, int *i)
 {
     if (!strcmp(argv[*i], "--adaptive")) { one_adaptive = 1; return 1; }
-    int *target = !strcmp(argv[*i], "--bins") ? &one_k : !strcmp(argv[*i], "--threads") ? &threads : NULL;
-    if (!target) return 0;
-    if (*i + 1 >= argc) return -1;
-    char *end;
-    long v = strtol(argv[++*i], &end, 10);
-    int lo = target == &one_k ? BINS_MIN : 1, hi = target == &one_k ? BINS_MAX : THREADS_MAX;
-    if (*end || v < lo || v > hi) return -1;
-    *target = (int)v;
-    return 1;
+    long v;
+    int r = driver_int_option(argc, argv, i, "--bins", BINS_MIN, BINS_MAX, &v);
+    if (r == 1) one_k = (int)v;
+    if (r == 0 && (r = driver_int_option(argc, argv, i, "--threads", 1, THREADS_MAX, &v)) == 1) threads = (int)v;
+    return r;
 }
 
 /* --- What the lesson measures across scenes ------------------------------------ */
