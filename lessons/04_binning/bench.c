@@ -501,6 +501,7 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--embree-verbose") == 0) embree_verbose = 1;
         else scenes[NSCENES++] = argv[i];
     }
+    int named = NSCENES > 0;    /* a scene asked for by name must load; a default may be missing */
     if (NSCENES == 0)
         for (size_t i = 0; i < sizeof default_scenes / sizeof default_scenes[0]; i++) scenes[NSCENES++] = default_scenes[i];
     pinned_cpu = harness_pin_bench("bench_04_binning");
@@ -533,7 +534,10 @@ int main(int argc, char **argv)
         char err[512];
         all[si].ok = 0;
         if (scene_load(scenes[si], &all[si].s, err, sizeof err) != 0) {
+            /* The real meshes are there only after `make scenes`: without them the
+             * default set still runs. A scene named on the command line fails. */
             printf("%-10s skipped: %s\n", scenes[si], err);
+            if (named) fail = 2;
             continue;
         }
         const mesh *m = &all[si].s.mesh;
