@@ -251,21 +251,27 @@ START_TEST(test_raster_agrees_with_ray_tracer)
 }
 END_TEST
 
-/* The raster check from inside a box: the far walls lie near the far plane, where
- * 24-bit depths rounded to the cleared 1.0 and lost GL_LESS (44% agreed). */
-START_TEST(test_raster_from_inside_a_box)
+/* The cube [-h, h]^3 as 12 triangles, two per face. */
+static void make_cube(mesh *m, float h)
 {
     static const int quad[6][4] = { { 0, 1, 3, 2 }, { 4, 6, 7, 5 }, { 0, 4, 5, 1 },
                                     { 2, 3, 7, 6 }, { 0, 2, 6, 4 }, { 1, 5, 7, 3 } };
     vec3 v[8];
-    for (int k = 0; k < 8; k++) v[k] = v3(k & 4 ? 1.0f : -1.0f, k & 2 ? 1.0f : -1.0f, k & 1 ? 1.0f : -1.0f);
-    mesh m;
-    ck_assert_int_eq(mesh_alloc(&m, 12), 0);
+    for (int k = 0; k < 8; k++) v[k] = v3(k & 4 ? h : -h, k & 2 ? h : -h, k & 1 ? h : -h);
+    ck_assert_int_eq(mesh_alloc(m, 12), 0);
     for (int f = 0; f < 6; f++) {
-        m.tris[2 * f] = (tri){ v[quad[f][0]], v[quad[f][1]], v[quad[f][2]] };
-        m.tris[2 * f + 1] = (tri){ v[quad[f][0]], v[quad[f][2]], v[quad[f][3]] };
+        m->tris[2 * f] = (tri){ v[quad[f][0]], v[quad[f][1]], v[quad[f][2]] };
+        m->tris[2 * f + 1] = (tri){ v[quad[f][0]], v[quad[f][2]], v[quad[f][3]] };
     }
-    mesh_update_centroids(&m);
+    mesh_update_centroids(m);
+}
+
+/* The raster check from inside a box: the far walls lie near the far plane, where
+ * 24-bit depths rounded to the cleared 1.0 and lost GL_LESS (44% agreed). */
+START_TEST(test_raster_from_inside_a_box)
+{
+    mesh m;
+    make_cube(&m, 1.0f);
     const int w = 160, h = 120;
     camera c = { v3(0.25f, 0.5f, 0.0f), v3(0.25f, 0.5f, -1.0f), v3(0, 1, 0), 90.0f };
     frame f;
@@ -508,20 +514,11 @@ END_TEST
  * pixels; 90% at +-3e38). The rays must also stay the ones of len = 1 but for t. */
 START_TEST(test_camera_reaches_the_far_walls_near_flt_max)
 {
-    static const int quad[6][4] = { { 0, 1, 3, 2 }, { 4, 6, 7, 5 }, { 0, 4, 5, 1 },
-                                    { 2, 3, 7, 6 }, { 0, 2, 6, 4 }, { 1, 5, 7, 3 } };
     const float hs[] = { 1.0f, 1e30f, 2e38f, 3e38f, FLT_MAX };
     for (int i = 0; i < 5; i++) {
         float h = hs[i];
-        vec3 v[8];
-        for (int k = 0; k < 8; k++) v[k] = v3(k & 4 ? h : -h, k & 2 ? h : -h, k & 1 ? h : -h);
         mesh m;
-        ck_assert_int_eq(mesh_alloc(&m, 12), 0);
-        for (int f = 0; f < 6; f++) {
-            m.tris[2 * f] = (tri){ v[quad[f][0]], v[quad[f][1]], v[quad[f][2]] };
-            m.tris[2 * f + 1] = (tri){ v[quad[f][0]], v[quad[f][2]], v[quad[f][3]] };
-        }
-        mesh_update_centroids(&m);
+        make_cube(&m, h);
         camera c = camera_frame(mesh_bounds(&m));
         camera_basis cb = camera_basis_make(&c, 32, 24);
         ck_assert(cb.len == (h > 1e37f ? 4.0f : 1.0f));
