@@ -31,9 +31,10 @@ END_TEST
 
 START_TEST(test_minmax_drop_nan)
 {
-    /* The box code relies on comparisons that keep the non-NaN operand. */
+    /* A NaN first operand is dropped; a NaN second operand comes back (vec.h). */
     ck_assert_float_eq(f_min(NAN, 2.0f), 2.0f);
     ck_assert_float_eq(f_max(NAN, 2.0f), 2.0f);
+    ck_assert(isnan(f_min(2.0f, NAN)) && isnan(f_max(2.0f, NAN)));
     ck_assert_float_eq(f_min(1.0f, 2.0f), 1.0f);
     ck_assert_float_eq(f_max(1.0f, 2.0f), 2.0f);
 }
@@ -126,6 +127,30 @@ END_TEST
 
 /* What a lesson's after_scene reads from the driver's results: a builder by name,
  * its speed from the fastest run, and a ratio against a slide's claim. */
+/* driver_int_option, which every lesson's own integer options go through: 0 for
+ * another option, 1 with the value and *i past it, -1 for a missing, partial or
+ * out-of-range value. */
+START_TEST(test_driver_int_option)
+{
+    char *argv[] = { "lesson", "--max-leaf", "8", "--bins", "300", "--x", "--bins", "4a", "--bins", "", "--bins" };
+    int argc = (int)(sizeof argv / sizeof *argv), i = 1;
+    long v = -7;
+    ck_assert_int_eq(driver_int_option(argc, argv, &i, "--bins", 2, 256, &v), 0);
+    ck_assert(i == 1 && v == -7);
+    ck_assert_int_eq(driver_int_option(argc, argv, &i, "--max-leaf", 1, 1000000, &v), 1);
+    ck_assert(i == 2 && v == 8);
+    i = 3;
+    ck_assert_int_eq(driver_int_option(argc, argv, &i, "--bins", 2, 256, &v), -1);     /* 300 > 256 */
+    i = 6;
+    ck_assert_int_eq(driver_int_option(argc, argv, &i, "--bins", 2, 256, &v), -1);     /* "4a" */
+    i = 8;
+    ck_assert_int_eq(driver_int_option(argc, argv, &i, "--bins", 0, 256, &v), -1);     /* "" is not 0 */
+    i = 10;
+    ck_assert_int_eq(driver_int_option(argc, argv, &i, "--bins", 2, 256, &v), -1);     /* no value */
+    ck_assert(v == 8);
+}
+END_TEST
+
 START_TEST(test_driver_result_helpers)
 {
     variant_result r[2];
@@ -156,6 +181,7 @@ TCase *tcase_math(void)
     tcase_add_test(tc, test_harness_median);
     tcase_add_test(tc, test_harness_pin);
     tcase_add_test(tc, test_driver_result_helpers);
+    tcase_add_test(tc, test_driver_int_option);
     return tc;
 }
 
