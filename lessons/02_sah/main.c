@@ -22,10 +22,11 @@
  *          (boxes at depth 3); out/02_sah.csv, out/02_sah_sah_vs_build.png (SAH cost
  *          against build time, by gnuplot). With several scenes the pictures carry
  *          the scene's name.
- * Keys:    (--window, the driver's) W A S D R F move, arrows or left-drag look, B / Shift+B next /
- *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
- *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
- *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close.
+ * Keys:    the driver's, with --window: W A S D R F move, arrows or left-drag look,
+ *          B / Shift+B next / previous builder, V or 1 2 3 view (shaded, heat of
+ *          nodes, heat of triangles), O boxes on/off, ] [ deeper/shallower boxes
+ *          (Shift: widen or narrow the range), P screenshot to out/, H list the keys,
+ *          Esc or Q close.
  * The naive O(N^2)-per-node sweep runs by default only on scenes of at most
  * NAIVE_MAX_TRIS (5000) triangles, and is skipped with a note above; --naive runs it
  * everywhere (one build took 8 s on the 20k-triangle dragon and 148 s on the 75k

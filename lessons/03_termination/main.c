@@ -22,10 +22,11 @@
  *          tested), _boxes.png; out/03_termination.csv,
  *          out/03_termination_sah_vs_build.png. With several scenes the pictures
  *          carry the scene's name.
- * Keys:    (--window, the driver's) W A S D R F move, arrows or left-drag look, B / Shift+B next /
- *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
- *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
- *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close.
+ * Keys:    the driver's, with --window: W A S D R F move, arrows or left-drag look,
+ *          B / Shift+B next / previous builder, V or 1 2 3 view (shaded, heat of
+ *          nodes, heat of triangles), O boxes on/off, ] [ deeper/shallower boxes
+ *          (Shift: widen or narrow the range), P screenshot to out/, H list the keys,
+ *          Esc or Q close.
  * Lesson 02's O(N^2)-per-node naive sweep (same tree as "sweep") runs on scenes of at
  * most NAIVE_MAX_TRIS (5000) triangles; --naive runs it on every scene (slow above
  * ~20k triangles). */

@@ -15,8 +15,9 @@
  *
  * Work is shared through a pool: a thread keeps building its task depth first,
  * and puts the child it would build second (kids[1], the larger), when it has at
- * least SHARE_MIN triangles, into the pool for whoever is idle. The first split (the root's binning, N triangles on one thread) is the part
- * that cannot be shared. */
+ * least SHARE_MIN triangles, into the pool for whoever is idle. The first split
+ * (the root's binning, N triangles on one thread) is the part that cannot be
+ * shared. */
 #include <assert.h>
 #include <pthread.h>
 #include <stdlib.h>

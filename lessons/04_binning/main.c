@@ -25,10 +25,11 @@
  *          build ms, one line per scene) and out/04_binning_excess_vs_build.png
  *          (SAH excess over the sweep in % against build ms: one point per K, one
  *          line per scene; K32a as separate points, one per scene).
- * Keys:    (--window, the driver's) W A S D R F move, arrows or left-drag look, B / Shift+B next /
- *          previous builder, V or 1 2 3 view (shaded, heat of nodes, heat of
- *          triangles), O boxes on/off, ] [ deeper/shallower boxes (Shift: widen or
- *          narrow the range), P screenshot to out/, H list the keys, Esc or Q close.
+ * Keys:    the driver's, with --window: W A S D R F move, arrows or left-drag look,
+ *          B / Shift+B next / previous builder, V or 1 2 3 view (shaded, heat of
+ *          nodes, heat of triangles), O boxes on/off, ] [ deeper/shallower boxes
+ *          (Shift: widen or narrow the range), P screenshot to out/, H list the keys,
+ *          Esc or Q close.
  * Speed against Intel Embree, two threads and traversal: `make bench`
  * (lessons/04_binning/bench.c). */
 #include <stdio.h>
