@@ -344,13 +344,3 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
     free(refs);
     return 0;
 }
-
-size_t build_binned_peak_bytes(uint32_t n, int threads)
-{
-    size_t nodes = n > 0 ? 2 * (size_t)n : 2, tris = n > 0 ? n : 1;     /* 2N-1, and bvh_alloc's pad */
-    if (n < THREADS_MIN_TRIS) threads = 1;
-    size_t pool = threads > 1 ? ((size_t)n / SHARE_MIN + 2) * sizeof(binned_task) : 0;
-    /* The three big blocks as bvh_alloc_large takes them (whole huge pages). */
-    return bvh_large_bytes(nodes * sizeof(bvh_node)) + bvh_large_bytes(tris * sizeof(uint32_t)) +
-           bvh_large_bytes(tris * sizeof(prim_ref)) + (size_t)threads * sizeof(bin_set) + pool;
-}
