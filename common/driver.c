@@ -342,9 +342,9 @@ static int run_scene(const lesson *L, const char *spec, const char *tag, int tag
     size_t npix = (size_t)W * H;
     frame ref, *frames = calloc((size_t)nv, sizeof *frames);
     uint8_t *mask = malloc(npix);
-    double *sah = calloc((size_t)nv, sizeof *sah);
+    double *sah = calloc((size_t)nv, sizeof *sah), *sah_rel = calloc((size_t)nv, sizeof *sah_rel);
     int rc = 0;
-    if (!frames || !mask || !sah || frame_alloc(&ref, W, H) != 0) {
+    if (!frames || !mask || !sah || !sah_rel || frame_alloc(&ref, W, H) != 0) {
         fprintf(stderr, "out of memory for a %dx%d frame\n", W, H);
         exit(2);
     }
@@ -374,10 +374,14 @@ static int run_scene(const lesson *L, const char *spec, const char *tag, int tag
         sah[k] = bvh_sah_cost(&j->tree, driver_opts.sah);
         if (sah[k] < best_sah) best_sah = sah[k];
     }
+    /* Each tree's SAH over the best one's. The best can be 0: an empty scene, or
+     * (with --ctrav 0) leaves without area under a root with one. A tree that costs
+     * 0 too is as good as the best (1); any other is infinitely worse. */
+    for (int k = 0; k < nv; k++) sah_rel[k] = best_sah > 0 ? sah[k] / best_sah : sah[k] > 0 ? INFINITY : 1.0;
     /* Quality lost against time spent: one line per scene, one point per builder. */
     plot_series *ps = plot_add_series(pl, tag);
     for (int k = 0; k < nv; k++)
-        plot_add_point(ps, bt[k].median_ms, best_sah > 0 ? sah[k] / best_sah : 1.0, L->variants[k].name);
+        plot_add_point(ps, bt[k].median_ms, sah_rel[k], L->variants[k].name);
     for (int k = 0; k < nv; k++) {
         build_job *j = &jobs[k];
         if (frame_alloc(&frames[k], W, H) != 0) { fprintf(stderr, "out of memory\n"); exit(2); }
@@ -401,7 +405,7 @@ static int run_scene(const lesson *L, const char *spec, const char *tag, int tag
         res->build = bt[k];
         res->render = rt[k];
         res->metrics = mt;
-        res->sah_rel = best_sah > 0 ? sah[k] / best_sah : 1.0;
+        res->sah_rel = sah_rel[k];
         res->mrays = mrays_per_s((double)npix, rt[k].median_ms);
         res->nodes_per_ray = (double)nodes / (double)npix;
         res->tris_per_ray = (double)tris / (double)npix;
@@ -417,7 +421,7 @@ static int run_scene(const lesson *L, const char *spec, const char *tag, int tag
         report_cell(rep, "%u", mt.max_leaf);
         report_cell(rep, "%.1f", (double)mt.memory_bytes / 1024.0);
         report_cell(rep, "%.3f", sah[k]);
-        report_cell(rep, "%.3f", best_sah > 0 ? sah[k] / best_sah : 1.0);
+        report_cell(rep, "%.3f", sah_rel[k]);
         report_cell(rep, "%.2f", rt[k].median_ms);
         report_cell(rep, "%.2f", mrays_per_s((double)npix, rt[k].median_ms));
         report_cell(rep, "%.1f", (double)nodes / (double)npix);
@@ -463,7 +467,7 @@ static int run_scene(const lesson *L, const char *spec, const char *tag, int tag
 out:
     for (int k = 0; k < nv; k++) { bvh_free(&jobs[k].tree); frame_free(&frames[k]); }
     frame_free(&ref);
-    free(frames); free(mask); free(sah); free(jobs); free(bt); free(rt); free(results); free(runs);
+    free(frames); free(mask); free(sah); free(sah_rel); free(jobs); free(bt); free(rt); free(results); free(runs);
     scene_free(&s);
     return rc;
 }
@@ -508,15 +512,42 @@ int driver_option_takes_value(const char *a)
     return 0;
 }
 
+/* lesson_main's way out before any scene ran: the scene list goes first. */
+static int leave(const char **specs, int rc)
+{
+    free(specs);
+    return rc;
+}
+
+/* The names the output of scene s goes under, in tags[s]: its scene_tag, or, when
+ * an earlier scene already has that (d1/x.obj and d2/x.obj), the tag with the
+ * scene's place on the command line after it, counted on while even that is taken
+ * (random:200 twice, then random:200:2), so that no scene's rows and pictures
+ * replace another's. */
+static void unique_tags(const char *const *specs, int n, char (*tags)[64])
+{
+    for (int s = 0; s < n; s++) {
+        char base[64];
+        scene_tag(specs[s], base, sizeof base);
+        strcpy(tags[s], base);
+        for (int num = s + 1, e = 0; e < s; e++)
+            if (strcmp(tags[s], tags[e]) == 0) {
+                snprintf(tags[s], sizeof tags[s], "%.48s_%d", base, num++);    /* room for the number */
+                e = -1;                          /* compare the new tag with all again */
+            }
+    }
+}
+
 int lesson_main(const lesson *L, int argc, char **argv)
 {
     const char **specs = calloc((size_t)argc + 64, sizeof *specs);
+    if (!specs) { fprintf(stderr, "%s: out of memory\n", L->id); return 2; }
     int nspecs = 0, all = 0, offscreen_asked = 0, no_images = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(L, stdout); return 0; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(L, stdout); return leave(specs, 0); }
         else if (!strcmp(a, "--all")) all = 1;
         else if (!strcmp(a, "--verify")) driver_opts.verify = 1;
         else if (!strcmp(a, "--verify-raster")) driver_opts.verify_raster = 1;
@@ -540,18 +571,18 @@ int lesson_main(const lesson *L, int argc, char **argv)
             i++;
         } else if (a[0] == '-' && a[1]) {
             int taken = L->parse_option ? L->parse_option(argc, argv, &i) : 0;
-            if (taken == 0) { fprintf(stderr, "%s: unknown option %s (see --help)\n", L->id, a); return 2; }
+            if (taken == 0) { fprintf(stderr, "%s: unknown option %s (see --help)\n", L->id, a); return leave(specs, 2); }
             bad = taken < 0;
         } else specs[nspecs++] = a;
-        if (bad) { fprintf(stderr, "%s: bad or missing value for %s (see --help)\n", L->id, a); return 2; }
+        if (bad) { fprintf(stderr, "%s: bad or missing value for %s (see --help)\n", L->id, a); return leave(specs, 2); }
     }
     if (no_images && offscreen_asked) {
         fprintf(stderr, "%s: --no-images contradicts --offscreen\n", L->id);
-        return 2;
+        return leave(specs, 2);
     }
     if (driver_opts.frames && !driver_opts.window) {
         fprintf(stderr, "%s: --frames needs --window\n", L->id);
-        return 2;
+        return leave(specs, 2);
     }
     /* Offscreen pictures unless a window shows them (or none are wanted). */
     driver_opts.images = offscreen_asked || (!driver_opts.window && !no_images);
@@ -560,7 +591,7 @@ int lesson_main(const lesson *L, int argc, char **argv)
         char err[256];
         if (!display_window_available(err, sizeof err)) {
             fprintf(stderr, "%s: %s\n", L->id, err);
-            return 2;
+            return leave(specs, 2);
         }
     }
     if (all) {
@@ -574,6 +605,9 @@ int lesson_main(const lesson *L, int argc, char **argv)
         }
     }
     if (nspecs == 0) specs[nspecs++] = L->default_scene;
+    char (*tags)[64] = malloc((size_t)nspecs * sizeof *tags);
+    if (!tags) { fprintf(stderr, "%s: out of memory\n", L->id); return leave(specs, 2); }
+    unique_tags(specs, nspecs, tags);
 
     static const char *const cols[] = { "scene", "builder", "tris", "build ms", "nodes", "depth", "max leaf",
         "KiB", "SAH", "SAH/best", "render ms", "Mrays/s", "nodes/ray", "tris/ray", "differ" };
@@ -588,23 +622,8 @@ int lesson_main(const lesson *L, int argc, char **argv)
     pl.logx = 1;
     int rc = 0, verify_failed = 0;
     for (int s = 0; s < nspecs && rc != 2; s++) {
-        char tag[64], other[64];
-        scene_tag(specs[s], tag, sizeof tag);
-        /* Two scenes of one name (d1/x.obj, d2/x.obj): the later one's rows and files
-         * get its place on the command line, or its pictures would replace the
-         * earlier one's. */
-        for (int e = 0; e < s; e++) {
-            scene_tag(specs[e], other, sizeof other);
-            if (strcmp(tag, other) == 0) {
-                char num[16];
-                snprintf(num, sizeof num, "_%d", s + 1);
-                tag[sizeof tag - sizeof num] = '\0';
-                strcat(tag, num);
-                break;
-            }
-        }
         /* With several scenes, output files carry the scene's name. */
-        int r = run_scene(L, specs[s], tag, nspecs > 1, &rep, &pl, &verify_failed);
+        int r = run_scene(L, specs[s], tags[s], nspecs > 1, &rep, &pl, &verify_failed);
         if (r > rc) rc = r;
     }
     if (rep.nrows > 0) {
@@ -626,6 +645,7 @@ int lesson_main(const lesson *L, int argc, char **argv)
         }
     }
     report_free(&rep);
+    free(tags);
     free(specs);
     display_close(offscreen);
     offscreen = NULL;

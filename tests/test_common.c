@@ -194,5 +194,6 @@ int main(void)
     suite_add_tcase(s, tcase_intersect());
     suite_add_tcase(s, tcase_bvh());
     suite_add_tcase(s, tcase_display());
+    suite_add_tcase(s, tcase_driver());
     return run_suite(s);
 }

@@ -10,5 +10,6 @@ TCase *tcase_scene(void);       /* test_common_scene.c: scene files, built-ins *
 TCase *tcase_intersect(void);   /* test_common_intersect.c: triangle and slab tests */
 TCase *tcase_bvh(void);         /* test_common_bvh.c: validate, metrics, traversal */
 TCase *tcase_display(void);     /* test_common_display.c: OpenGL offscreen and window, raster check */
+TCase *tcase_driver(void);      /* test_common_driver.c: lesson_main end to end */
 
 #endif
