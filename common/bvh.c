@@ -314,14 +314,22 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
         if (!stack) { fprintf(stderr, "out of memory for a traversal stack\n"); abort(); }
     }
     const bvh_node *nodes = b->nodes;
+    const tri *tris = b->tris;
     const pair_ray pr = pair_ray_make(r);
     float limit = slab_limit(h->t);   /* from h->t, kept in a register; renewed after each leaf */
     uint32_t sp = 0;
     int found = 0;
     uint64_t visited = 1;
     const bvh_node *n = &nodes[0];
-    /* The empty mesh's root has the empty box, which every ray misses. */
-    if (ray_box_entry_to(r, n->bmin, n->bmax, limit) == INFINITY) goto done;
+    /* The root's own box is not tested: its children's boxes lie inside it, so a
+     * ray that misses it misses them, and an interior root costs one pair test
+     * either way. A root leaf (a tiny mesh) just tests its triangles. The empty
+     * mesh's root has tri_count 0, which would read as an interior node: it is left
+     * at once. Measured with the prefetch of a leaf's triangles (below), in 4
+     * alternating runs of bench_04_binning on the bunny and the armadillo: random
+     * rays 0.33-0.35x Embree before, 0.35-0.36 without this test, 0.35-0.39 with
+     * both (8 runs); primary rays unchanged within the runs' spread. */
+    if (b->tri_count == 0) goto done;
     for (;;) {
         if (n->tri_count > 0) {
             found |= visit_leaf(b, m, n, r, test, h, stats);
@@ -330,10 +338,14 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
         } else {
             /* Visit the nearer child first; the farther one waits on the stack. Both
              * children lie in one cache line (bvh_alloc); while their boxes are
-             * tested, the lines they lead to are already asked for. */
+             * tested, the lines they lead to are already asked for: a child's own
+             * pair of children, or a leaf's first triangle. */
             uint32_t left = n->left_first;
-            PREFETCH(&nodes[nodes[left].left_first]);
-            PREFETCH(&nodes[nodes[left + 1].left_first]);
+            for (int k = 0; k < 2; k++) {
+                const bvh_node *c = &nodes[left + k];
+                uint32_t at = c->left_first;
+                PREFETCH(c->tri_count && tris ? (const void *)(tris + at) : (const void *)(nodes + at));
+            }
             float d[2];
             pair_entry(&pr, &nodes[left], limit, d, scaled);
             float d1 = d[0], d2 = d[1];
