@@ -84,7 +84,8 @@ int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
     b->nodes[0].left_first = 0;
     b->nodes[0].tri_count = n;
     bvh_fit_leaf(b, m, 0);
-    /* An empty root still has a box: the empty box, which every ray misses. */
+    /* An empty root still has a box, the empty one (traversal leaves an empty
+     * tree at once: a leaf of 0 triangles would read as an interior node). */
     return 0;
 }
 
@@ -321,15 +322,20 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
     int found = 0;
     uint64_t visited = 1;
     const bvh_node *n = &nodes[0];
-    /* The root's own box is not tested: its children's boxes lie inside it, so a
-     * ray that misses it misses them, and an interior root costs one pair test
-     * either way. A root leaf (a tiny mesh) just tests its triangles. The empty
-     * mesh's root has tri_count 0, which would read as an interior node: it is left
-     * at once. Measured with the prefetch of a leaf's triangles (below), in 4
-     * alternating runs of bench_04_binning on the bunny and the armadillo: random
-     * rays 0.33-0.35x Embree before, 0.35-0.36 without this test, 0.35-0.39 with
-     * both (8 runs); primary rays unchanged within the runs' spread. */
+    /* An interior root's own box is not tested: its children's boxes lie inside it,
+     * so a ray that misses it misses them, and it costs one pair test either way (a
+     * miss now counts 3 nodes visited, not 1). Measured with the prefetch of a
+     * leaf's triangles (below), in 4 alternating runs of bench_04_binning on the
+     * bunny and the armadillo: random rays 0.33-0.35x Embree before, 0.35-0.36
+     * without this test, 0.35-0.39 with both (8 runs); primary rays unchanged within
+     * the runs' spread. A root leaf keeps the test: it has no children to cull for
+     * it, and may be large (identical centroids make one of any size). Without it,
+     * its triangles would also be tried by rays that miss its box, and a hit that
+     * finish_hit's margin accepts just outside the box would count there and not
+     * under an interior root. The empty mesh's root has tri_count 0, which would
+     * read as an interior node: it is left at once. */
     if (b->tri_count == 0) goto done;
+    if (n->tri_count > 0 && ray_box_entry_to(r, n->bmin, n->bmax, limit) == INFINITY) goto done;
     for (;;) {
         if (n->tri_count > 0) {
             found |= visit_leaf(b, m, n, r, test, h, stats);

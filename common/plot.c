@@ -40,7 +40,9 @@ static void put_quoted(FILE *f, const char *s)
 
 /* All points on one value of an axis (one builder, or builders that agree) give
  * gnuplot an empty range, which it widens itself with a warning on stderr: widen it
- * here instead, by 5% (or by 1 around 0; a factor of 1.1 on a log axis). */
+ * here instead, by 5% (or by 1 around 0; a factor of 1.1 on a log axis). Points
+ * that are not finite (an SAH ratio of inf) are left out, as gnuplot leaves them out
+ * of the picture. */
 static void fix_flat_range(FILE *f, const plot *p, int axis, int log)
 {
     double lo = 0, hi = 0;
@@ -48,11 +50,12 @@ static void fix_flat_range(FILE *f, const plot *p, int axis, int log)
     for (int i = 0; i < p->nseries; i++)
         for (int k = 0; k < p->series[i].n; k++) {
             double v = axis ? p->series[i].y[k] : p->series[i].x[k];
+            if (!isfinite(v)) continue;
             if (!any || v < lo) lo = v;
             if (!any || v > hi) hi = v;
             any = 1;
         }
-    if (!any || lo != hi || !isfinite(lo) || (log && !(lo > 0))) return;    /* gnuplot's own handling */
+    if (!any || lo != hi || (log && !(lo > 0))) return;    /* gnuplot's own handling */
     double a = log ? lo / 1.1 : lo - (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
     double b = log ? lo * 1.1 : lo + (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
     fprintf(f, "set %crange [%.9g:%.9g]\n", axis ? 'y' : 'x', a, b);

@@ -223,6 +223,50 @@ START_TEST(test_empty_mesh_tree)
     ck_assert_uint_eq(h.prim, NO_HIT);
     ck_assert_int_eq(bvh_occluded(&b, &m, &r, TRI_MOLLER, INFINITY, NULL), 0);
     ck_assert(bvh_sah_cost(&b, SAH_DEFAULT) == 0.0);
+    /* Origins of NaN, on both the plain and the scaled traversal (2^100 and more):
+     * nothing is read past the one node (the sanitized build checks). */
+    const vec3 origins[] = { v3(NAN, 0, 0), v3(0x1p110f, NAN, 0), v3(0, 0, 0) };
+    for (int k = 0; k < 3; k++) {
+        ray q = ray_make(origins[k], v3(0, 0, 1));
+        hit g = hit_none(INFINITY);
+        trav_stats st = { 0, 0 };
+        bvh_intersect(&b, &m, &q, TRI_MOLLER, &g, &st);
+        ck_assert_uint_eq(g.prim, NO_HIT);
+        ck_assert_uint_eq(st.tris_tested, 0);
+    }
+    bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
+/* A root that is a leaf keeps its box test (interior roots do without: their
+ * children's boxes cull): a ray that misses the box tries none of its triangles,
+ * however many. 5000 identical triangles, all one leaf, as binning or the SAH
+ * leave them. */
+START_TEST(test_root_leaf_box_culls)
+{
+    mesh m; bvh b; char err[256];
+    ck_assert_int_eq(gen_identical(&m, 5000, 1), 0);
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
+    bvh_finish(&b, &m);
+    aabb box = node_box(&b.nodes[0]);
+    vec3 beside = v3(box.max.x + 1.0f, box.max.y + 1.0f, box.min.z - 1.0f);
+    ray miss = ray_make(beside, v3(0, 0, 1));
+    hit h = hit_none(INFINITY);
+    trav_stats st = { 0, 0 };
+    bvh_intersect(&b, &m, &miss, TRI_WATERTIGHT, &h, &st);
+    ck_assert_uint_eq(h.prim, NO_HIT);
+    ck_assert_uint_eq(st.tris_tested, 0);
+    ck_assert_int_eq(bvh_occluded(&b, &m, &miss, TRI_MOLLER, INFINITY, &st), 0);
+    ck_assert_uint_eq(st.tris_tested, 0);
+    /* Through the triangle's middle along its normal: every copy is tried, and the
+     * lowest index wins the tie. */
+    const tri *t = &m.tris[0];
+    vec3 mid = v3_scale(v3_add(v3_add(t->v0, t->v1), t->v2), 1.0f / 3.0f);
+    vec3 nrm = v3_cross(v3_sub(t->v1, t->v0), v3_sub(t->v2, t->v0));
+    ray through = ray_make(v3_sub(mid, nrm), nrm);
+    bvh_intersect(&b, &m, &through, TRI_WATERTIGHT, &h, &st);
+    ck_assert_uint_eq(st.tris_tested, 5000);
+    ck_assert_uint_eq(h.prim, 0);
     bvh_free(&b); mesh_free(&m);
 }
 END_TEST
@@ -240,7 +284,7 @@ START_TEST(test_traversal_counts_and_order)
     bvh_intersect(&b, &m, &r, TRI_WATERTIGHT, &h, &st);
     ck_assert_uint_eq(h.prim, 3);
     ck_assert_float_eq(h.t, 1.0f);
-    ck_assert_uint_eq(st.nodes_visited, 3);       /* root + both children tested */
+    ck_assert_uint_eq(st.nodes_visited, 3);       /* the root, and both children tested */
     ck_assert_uint_eq(st.tris_tested, 2);         /* only the right leaf is entered */
     /* tmax shorter than the hit: nothing. */
     ck_assert_int_eq(bvh_occluded(&b, &m, &r, TRI_WATERTIGHT, 0.5f, NULL), 0);
@@ -336,6 +380,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_bvh_equal);
     tcase_add_test(tc, test_init_refuses_nan);
     tcase_add_test(tc, test_empty_mesh_tree);
+    tcase_add_test(tc, test_root_leaf_box_culls);
     tcase_add_test(tc, test_traversal_counts_and_order);
     tcase_add_test(tc, test_deep_chain_traversal);
     tcase_add_test(tc, test_finish_on_a_cycle_returns);

@@ -578,6 +578,18 @@ START_TEST(test_plot_files_and_flat_ranges)
     gp = read_text(path);
     ck_assert_ptr_nonnull(strstr(gp, "set xrange [-1:1]\n"));
     ck_assert_ptr_nonnull(strstr(gp, "set yrange [9.09090909:11]\n"));
+    /* An inf (an SAH ratio over a best of 0) is dropped from the picture by gnuplot,
+     * so the finite points alone decide whether the range is flat. */
+    plot r;
+    plot_init(&r, "t", "x", "y");
+    plot_series *d = plot_add_series(&r, "d");
+    plot_add_point(d, 1.0, 1.0, "best");
+    plot_add_point(d, 2.0, INFINITY, "worse");
+    strcat(base, "4");
+    plot_write(&r, base);
+    snprintf(path, sizeof path, "%s.gp", base);
+    gp = read_text(path);
+    ck_assert_ptr_nonnull(strstr(gp, "set yrange [0.95:1.05]\n"));
 }
 END_TEST
 
