@@ -172,6 +172,18 @@ static int csv_lines(const char *prefix)
     return n;
 }
 
+/* Three scenes ran, under these tags, each with its two CSV rows (a builder each). */
+static void check_three_tags(const char *const tags[3])
+{
+    ck_assert_int_eq(scenes_run, 3);
+    char prefix[80];
+    for (int k = 0; k < 3; k++) {
+        ck_assert_str_eq(scene_tags[k], tags[k]);
+        snprintf(prefix, sizeof prefix, "%s,", tags[k]);
+        ck_assert_msg(csv_lines(prefix) == 2, "%s: %d rows", tags[k], csv_lines(prefix));
+    }
+}
+
 /* One scene, pictures on: the CSV (a header and a row per builder), the four
  * pictures without a scene name in theirs, and the plot's data and script. */
 START_TEST(test_driver_run_writes_csv_and_pictures)
@@ -281,15 +293,9 @@ END_TEST
 START_TEST(test_driver_same_tag_gets_suffix)
 {
     ck_assert_int_eq(RUN("sphere:200", "single", "sphere:200", "--out", dir), 0);
-    ck_assert_int_eq(scenes_run, 3);
-    ck_assert_str_eq(scene_tags[0], "sphere_200");
-    ck_assert_str_eq(scene_tags[1], "single");
-    ck_assert_str_eq(scene_tags[2], "sphere_200_3");
-    ck_assert_int_eq(csv_lines("sphere_200,"), 2);
-    ck_assert_int_eq(csv_lines("single,"), 2);
-    ck_assert_int_eq(csv_lines("sphere_200_3,"), 2);
-    static const char *const kinds[] = { "shaded", "heat", "heat_tris", "boxes" };
     static const char *const tags[] = { "sphere_200", "single", "sphere_200_3" };
+    check_three_tags(tags);
+    static const char *const kinds[] = { "shaded", "heat", "heat_tris", "boxes" };
     char name[128];
     for (size_t t = 0; t < 3; t++)
         for (size_t k = 0; k < 4; k++) {
@@ -307,13 +313,8 @@ END_TEST
 START_TEST(test_driver_suffixed_tags_never_collide)
 {
     ck_assert_int_eq(RUN("random:200", "random:200", "random:200:2", "--no-images", "--out", dir), 0);
-    ck_assert_int_eq(scenes_run, 3);
-    ck_assert_str_eq(scene_tags[0], "random_200");
-    ck_assert_str_eq(scene_tags[1], "random_200_2");
-    ck_assert_str_eq(scene_tags[2], "random_200_2_3");
-    ck_assert_int_eq(csv_lines("random_200,"), 2);
-    ck_assert_int_eq(csv_lines("random_200_2,"), 2);
-    ck_assert_int_eq(csv_lines("random_200_2_3,"), 2);
+    static const char *const tags[] = { "random_200", "random_200_2", "random_200_2_3" };
+    check_three_tags(tags);
 }
 END_TEST
 
