@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <math.h>
+#include <float.h>
 #include <sys/mman.h>
 #include "bvh.h"
 
@@ -211,26 +213,33 @@ static inline int visit_leaf(const bvh *b, const mesh *m, const bvh_node *n, con
 
 typedef struct { uint32_t node; float entry; } stack_entry;
 
-/* The slab test of ray_box_entry on a sibling pair at once: traversal always tests
- * both children, and they share one cache line (bvh_alloc). With SSE2 (every
+/* The slab test of ray_box_entry_pad on a sibling pair at once: traversal always
+ * tests both children, and they share one cache line (bvh_alloc). With SSE2 (every
  * x86-64) the two boxes' three axes go through the same instructions in 4-lane
- * registers, in the order ray_box_entry uses per axis, so the distances are bit for
- * bit its own (tested). Measured in 11 alternating pairs of runs of both versions on
+ * registers, in the order ray_box_entry_pad uses per axis, so the distances are bit
+ * for bit its own (tested). Measured in 11 alternating pairs of runs of both versions on
  * the four real meshes: about 10% more random rays per second (pairs from -3% to
  * +24%), primary rays unchanged; a whole bench run does not resolve a gain that size
- * from its run-to-run spread. Elsewhere, ray_box_entry twice. */
+ * from its run-to-run spread. Elsewhere, ray_box_entry_pad twice. */
 #ifdef __SSE2__
 #include <emmintrin.h>
-typedef struct { __m128 o, rd, rs, hs, ihs, sign, xyz; } pair_ray;
-static inline pair_ray pair_ray_make(const ray *r)
+/* on, of: the origin (times hs) moved by the pad for the near and the far planes,
+ * as ray_box_entry_pad moves it. */
+typedef struct { __m128 on, of, rd, rs, hs, ihs, sign, xyz; } pair_ray;
+static inline pair_ray pair_ray_make(const ray *r, float pad)
 {
     pair_ray p;
-    p.o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
+    __m128 o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
     p.rd = _mm_setr_ps(r->rd.x, r->rd.y, r->rd.z, 0.0f);
     p.rs = _mm_setr_ps(r->rs.x, r->rs.y, r->rs.z, 1.0f);
     p.hs = _mm_setr_ps(r->hs.x, r->hs.y, r->hs.z, 1.0f);
     p.ihs = _mm_setr_ps(r->ihs.x, r->ihs.y, r->ihs.z, 1.0f);
     p.sign = _mm_castsi128_ps(_mm_setr_epi32(-r->sign[0], -r->sign[1], -r->sign[2], 0));
+    __m128 oh = _mm_mul_ps(o, p.hs);
+    __m128 toward = _mm_setr_ps(r->sign[0] ? -pad : pad, r->sign[1] ? -pad : pad, r->sign[2] ? -pad : pad, 0.0f);
+    __m128 step = _mm_mul_ps(toward, p.hs);
+    p.on = _mm_add_ps(oh, step);
+    p.of = _mm_sub_ps(oh, step);
     /* The fourth lane holds left_first or tri_count: cleared, it cannot be a
      * subnormal float, which would slow the arithmetic down on some processors. */
     p.xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
@@ -249,18 +258,17 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
     __m128 pad = _mm_set1_ps(SLAB_FAR_PAD);
     __m128 wna, wnb, wfa, wfb, tna, tnb, tfa, tfb;
     if (scaled) {
-        __m128 oh = _mm_mul_ps(r->o, r->hs);
-        wna = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(an, r->hs), oh), r->rs);
-        wnb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bn, r->hs), oh), r->rs);
-        wfa = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(af, r->hs), oh), r->rs);
-        wfb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bf, r->hs), oh), r->rs);
+        wna = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(an, r->hs), r->on), r->rs);
+        wnb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bn, r->hs), r->on), r->rs);
+        wfa = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(af, r->hs), r->of), r->rs);
+        wfb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bf, r->hs), r->of), r->rs);
         tna = _mm_mul_ps(_mm_mul_ps(wna, r->rd), r->ihs);
         tnb = _mm_mul_ps(_mm_mul_ps(wnb, r->rd), r->ihs);
         tfa = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfa, r->rd), r->ihs), pad);
         tfb = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfb, r->rd), r->ihs), pad);
     } else {
-        wna = _mm_sub_ps(an, r->o); wnb = _mm_sub_ps(bn, r->o);
-        wfa = _mm_sub_ps(af, r->o); wfb = _mm_sub_ps(bf, r->o);
+        wna = _mm_sub_ps(an, r->on); wnb = _mm_sub_ps(bn, r->on);
+        wfa = _mm_sub_ps(af, r->of); wfb = _mm_sub_ps(bf, r->of);
         tna = _mm_mul_ps(wna, r->rd);
         tnb = _mm_mul_ps(wnb, r->rd);
         tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rd), pad);
@@ -282,20 +290,57 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
     d[1] = _mm_cvtss_f32(_mm_shuffle_ps(e, e, 1));
 }
 #else
-typedef const ray *pair_ray;
-static inline pair_ray pair_ray_make(const ray *r) { return r; }
-static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float limit, float d[2], int scaled)
+typedef struct { const ray *r; float pad; } pair_ray;
+static inline pair_ray pair_ray_make(const ray *r, float pad) { pair_ray p = { r, pad }; return p; }
+static inline void pair_entry(const pair_ray *p, const bvh_node *pair, float limit, float d[2], int scaled)
 {
     (void)scaled;
-    d[0] = ray_box_entry_to(*r, pair[0].bmin, pair[0].bmax, limit);
-    d[1] = ray_box_entry_to(*r, pair[1].bmin, pair[1].bmax, limit);
+    d[0] = ray_box_entry_pad(p->r, pair[0].bmin, pair[0].bmax, limit, p->pad);
+    d[1] = ray_box_entry_pad(p->r, pair[1].bmin, pair[1].bmax, limit, p->pad);
 }
 #endif
 
-void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float d[2])
+void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float pad, float d[2])
 {
-    pair_ray p = pair_ray_make(r);
+    pair_ray p = pair_ray_make(r, pad);
     pair_entry(&p, pair, slab_limit(tmax), d, r->scaled);
+}
+
+/* How far traversal grows every box: 2^-20 of the largest finite magnitude among
+ * the ray's origin and the root's box. finish_hit accepts a hit up to 2^-21 of the
+ * largest magnitude among the origin and the triangle (at most the root's) outside
+ * the triangle's box; a box test of the exact box would cull such a hit, which
+ * brute force keeps. A ray aimed within 8 ulps of an edge two triangles share
+ * along an axis, with the triangles in two leaves, then missed both (322 of 1.56M
+ * such rays, README). The pad leaves 2^-21 for the rounding of the moved origin
+ * and of b - o (at most 2^-23 of the magnitude). Computed per ray, from the root's
+ * box: a few operations against the tens of pair tests that follow. */
+static inline float box_pad(const bvh *b, const ray *r)
+{
+    const bvh_node *root = &b->nodes[0];
+#ifdef __SSE2__
+    /* The same maximum, four lanes at a time (the fourth lane of the root's loads
+     * holds integers: masked off). */
+    const __m128 abs = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), big = _mm_set1_ps(FLT_MAX);
+    const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+    __m128 o = _mm_and_ps(_mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f), abs);
+    __m128 lo = _mm_and_ps(_mm_loadu_ps(root->bmin), _mm_and_ps(abs, xyz));
+    __m128 hi = _mm_and_ps(_mm_loadu_ps(root->bmax), _mm_and_ps(abs, xyz));
+    o = _mm_and_ps(o, _mm_cmple_ps(o, big));                 /* NaN and inf left out */
+    __m128 m = _mm_max_ps(o, _mm_max_ps(lo, hi));
+    m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+    m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+    return 0x1p-20f * _mm_cvtss_f32(m);
+#else
+    const float v[9] = { r->o.x, r->o.y, r->o.z, root->bmin[0], root->bmin[1], root->bmin[2],
+                         root->bmax[0], root->bmax[1], root->bmax[2] };
+    float m = 0.0f;
+    for (int k = 0; k < 9; k++) {
+        float a = fabsf(v[k]);
+        m = a > m && a <= FLT_MAX ? a : m;    /* NaN and inf left out */
+    }
+    return 0x1p-20f * m;
+#endif
 }
 
 /* Inlined into traverse_plain and traverse_scaled, so that `scaled` is a constant
@@ -316,7 +361,8 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
     }
     const bvh_node *nodes = b->nodes;
     const tri *tris = b->tris;
-    const pair_ray pr = pair_ray_make(r);
+    const float pad = box_pad(b, r);
+    const pair_ray pr = pair_ray_make(r, pad);
     float limit = slab_limit(h->t);   /* from h->t, kept in a register; renewed after each leaf */
     uint32_t sp = 0;
     int found = 0;
@@ -328,14 +374,13 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
      * leaf's triangles (below), in 4 alternating runs of bench_04_binning on the
      * bunny and the armadillo: random rays 0.33-0.35x Embree before, 0.35-0.36
      * without this test, 0.35-0.39 with both (8 runs); primary rays unchanged within
-     * the runs' spread. A root leaf keeps the test: it has no children to cull for
-     * it, and may be large (identical centroids make one of any size). Without it,
-     * its triangles would also be tried by rays that miss its box, and a hit that
-     * finish_hit's margin accepts just outside the box would count there and not
-     * under an interior root. The empty mesh's root has tri_count 0, which would
-     * read as an interior node: it is left at once. */
+     * the runs' spread. A root leaf keeps the test, with the same pad as every
+     * box: it has no children to cull for it, and may be large (identical
+     * centroids make one of any size; without the test identical:20000 rendered at
+     * half speed). The empty mesh's root has tri_count 0, which would read as an
+     * interior node: it is left at once. */
     if (b->tri_count == 0) goto done;
-    if (n->tri_count > 0 && ray_box_entry_to(r, n->bmin, n->bmax, limit) == INFINITY) goto done;
+    if (n->tri_count > 0 && ray_box_entry_pad(r, n->bmin, n->bmax, limit, pad) == INFINITY) goto done;
     for (;;) {
         if (n->tri_count > 0) {
             found |= visit_leaf(b, m, n, r, test, h, stats);

@@ -88,12 +88,13 @@ static inline void node_set_box(bvh_node *n, aabb a)
 /* --- Traversal ----------------------------------------------------------- */
 
 /* Closest hit along r within (RAY_TMIN, h->t]: nearest child first, iterative, with
- * a stack sized from the depth. Updates h; stats may be NULL. */
+ * a stack sized from the depth; every box grown by a small pad (bvh.c, box_pad), so
+ * that the answer is brute force's. Updates h; stats may be NULL. */
 void bvh_intersect(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, trav_stats *stats);
-/* ray_box_entry on both boxes of the sibling pair pair[0], pair[1], as traversal
+/* ray_box_entry_pad on both boxes of the sibling pair pair[0], pair[1], as traversal
  * computes it (4-lane SSE2 where available): d[0], d[1] are bit for bit
- * ray_box_entry's answers. */
-void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float d[2]);
+ * ray_box_entry_pad's answers, at slab_limit(tmax). */
+void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float pad, float d[2]);
 /* Any hit within (RAY_TMIN, tmax]: returns 1 at the first one found. */
 int bvh_occluded(const bvh *b, const mesh *m, const ray *r, tri_test test, float tmax, trav_stats *stats);
 

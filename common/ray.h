@@ -101,6 +101,27 @@ static inline float ray_box_entry_to(const ray *r, const float bmin[3], const fl
     t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
     return t0 <= t1 ? t0 : INFINITY;
 }
+/* ray_box_entry_to on the box grown by pad on every side, as traversal tests it (see
+ * bvh.c, traverse): per axis the origin is moved by pad towards the near plane's
+ * outside for the near distance and the other way for the far one, which moves each
+ * plane out by pad. In the halved frame of hs (ray.h above) the move is pad * hs, so
+ * that nothing overflows near 2^127. */
+static inline float ray_box_entry_pad(const ray *r, const float bmin[3], const float bmax[3], float limit, float pad)
+{
+    const float o[3] = { r->o.x, r->o.y, r->o.z }, rd[3] = { r->rd.x, r->rd.y, r->rd.z };
+    const float rs[3] = { r->rs.x, r->rs.y, r->rs.z }, hs[3] = { r->hs.x, r->hs.y, r->hs.z };
+    const float ihs[3] = { r->ihs.x, r->ihs.y, r->ihs.z };
+    float t0 = RAY_TMIN, t1 = limit;
+    for (int k = 0; k < 3; k++) {
+        float step = (r->sign[k] ? -pad : pad) * hs[k], oh = o[k] * hs[k];
+        float on = oh + step, of = oh - step;
+        float tn = ((r->sign[k] ? bmax[k] : bmin[k]) * hs[k] - on) * rs[k] * rd[k] * ihs[k];
+        float tf = ((r->sign[k] ? bmin[k] : bmax[k]) * hs[k] - of) * rs[k] * rd[k] * ihs[k] * SLAB_FAR_PAD;
+        t0 = tn > t0 ? tn : t0;
+        t1 = tf < t1 ? tf : t1;
+    }
+    return t0 <= t1 ? t0 : INFINITY;
+}
 static inline float ray_box_entry(const ray *r, const float bmin[3], const float bmax[3], float tmax)
 {
     return ray_box_entry_to(r, bmin, bmax, slab_limit(tmax));

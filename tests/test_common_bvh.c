@@ -110,7 +110,7 @@ START_TEST(test_bvh_equal)
 }
 END_TEST
 
-/* Traversal's two-box slab test answers what ray_box_entry answers, bit for bit,
+/* Traversal's two-box slab test answers what ray_box_entry_pad answers, bit for bit,
  * on random rays and boxes and on the stiff ones: +-0 direction components, origins
  * on a box's planes, flat and point boxes, tmax finite or not, large coordinates. */
 static float pick(rng *g, const float *choices, int n) { return choices[rng_u32(g) % (uint32_t)n]; }
@@ -148,10 +148,11 @@ START_TEST(test_pair_entry_equals_slab)
         if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) d.y = 1.0f;
         ray r = ray_make(o, d);
         float tmax = stiff ? pick(&g, tmaxes, 5) : rng_range(&g, 0, 4);
-        float got[2];
-        bvh_pair_entry(&r, pair, tmax, got);
+        const float pads[] = { 0.0f, 0x1p-20f, 1e-7f, 2.0f, 0x1p-20f * FLT_MAX };
+        float pad = pads[rng_u32(&g) % 5], got[2];
+        bvh_pair_entry(&r, pair, tmax, pad, got);
         for (int c = 0; c < 2; c++) {
-            float want = ray_box_entry(&r, pair[c].bmin, pair[c].bmax, tmax);
+            float want = ray_box_entry_pad(&r, pair[c].bmin, pair[c].bmax, slab_limit(tmax), pad);
             ck_assert_msg(memcmp(&got[c], &want, sizeof want) == 0, "case %d box %d: %a, slab test %a", k, c,
                           (double)got[c], (double)want);
         }

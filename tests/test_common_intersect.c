@@ -560,7 +560,7 @@ START_TEST(test_slab_subnormal_direction)
     const float lo2[3] = { -4 * s, -s, -s }, hi2[3] = { -2 * s, s, s };   /* behind */
     memcpy(pair[1].bmin, lo2, sizeof lo2); memcpy(pair[1].bmax, hi2, sizeof hi2);
     float d[2];
-    bvh_pair_entry(&r, pair, INFINITY, d);
+    bvh_pair_entry(&r, pair, INFINITY, 0.0f, d);
     ck_assert(d[0] == 2.0f && d[1] == INFINITY);
     /* A normal direction is not scaled, and its reciprocals are as before. */
     ray q = ray_make(v3(0, 0, 0), v3(0x1p-126f, 1, 0));
@@ -621,7 +621,7 @@ START_TEST(test_slab_origin_huge)
     memcpy(pair[0].bmin, lo, sizeof lo); memcpy(pair[0].bmax, hi, sizeof hi);
     memcpy(pair[1].bmin, far_lo, sizeof far_lo); memcpy(pair[1].bmax, far_hi, sizeof far_hi);
     float d[2];
-    bvh_pair_entry(&r, pair, INFINITY, d);
+    bvh_pair_entry(&r, pair, INFINITY, 0.0f, d);
     ck_assert(d[0] == 0x1.8p67f && d[1] == 0x1.78p68f);
     /* Pointing away: halved, and still a miss. */
     ray back = ray_make(v3(-0x1p127f, 0, 0), v3(-0x1p60f, 0, 0));

@@ -540,7 +540,10 @@ END_TEST
 
 /* Rays through the shared edge of two coplanar triangles, where the watertight
  * test's rounding picks the triangle that the exact ray just misses. It must still
- * hit one of the two, by brute force and through every tree whose leaf holds both.
+ * hit one of the two, by brute force and through every tree, also where the two
+ * lie in different leaves: traversal grows every box by a margin beyond
+ * finish_hit's (box_pad in common/bvh.c). Without it the first ray missed both
+ * through lesson 02's sweep tree, whose leaves part the two.
  *  - From a review: the edge on the line y = 0, z = 6, the ray 3e-8 inside B. It
  *    picks A, whose box the exact ray misses; a check that every hit lies in its own
  *    triangle's box (tried once, to make brute force and traversal agree by
@@ -581,10 +584,8 @@ START_TEST(test_shared_edge_ray)
         ck_assert_msg(stiff_build_checked(&in, B, &b, msg, sizeof msg) == 0, "%s", msg);
         hit h = hit_none(INFINITY);
         bvh_intersect(&b, &in.m, &r, TRI_WATERTIGHT, &h, NULL);
-        int one_leaf = b.nodes_used == 1;
         bvh_free(&b);
-        if (one_leaf)
-            ck_assert_msg(h.prim == hb.prim && h.t == hb.t, "%s, %s: the BVH hits %u at %a", edge_rays[_i].what, B->name,
+        ck_assert_msg(h.prim == hb.prim && h.t == hb.t, "%s, %s: the BVH hits %u at %a", edge_rays[_i].what, B->name,
                           h.prim, (double)h.t);
     }
     stiff_input_free(&in);
