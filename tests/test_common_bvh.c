@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <stdint.h>
+#include "common/brute.h"
 #include "common/bvh.h"
 #include "common/rng.h"
 #include "common/scene.h"
@@ -239,6 +240,47 @@ START_TEST(test_empty_mesh_tree)
 }
 END_TEST
 
+/* Every box traversal tests is grown by box_pad, beyond finish_hit's margin, which
+ * grows with the origin's magnitude. Rays from origins near 2^100 at 300 coplanar
+ * triangles (each its own leaf, a hand-made tree of halves by index), against
+ * brute force with both triangle tests: the same triangle and t on every ray.
+ * Without the pad, hits that finish_hit accepts a little outside their triangle's
+ * box were culled with the box (a review's differential test: 9,600 of its rays of
+ * this kind, 10,727 of all). */
+START_TEST(test_far_origins_match_brute)
+{
+    mesh m;
+    ck_assert_int_eq(gen_coplanar(&m, 300, 3), 0);
+    bvh b;
+    char err[256];
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
+    for (uint32_t i = 0; i < b.nodes_used; i++)
+        if (b.nodes[i].tri_count > 1) bvh_split_node(&b, &m, i, b.nodes[i].tri_count / 2);
+    bvh_finish(&b, &m);
+    ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
+    aabb box = mesh_bounds(&m);
+    rng g = rng_seed(43);
+    int differ = 0, hits = 0;
+    for (int k = 0; k < 4000; k++) {
+        float x = (rng_u32(&g) % 2 ? 1.0f : -1.0f) * rng_range(&g, 0x1p100f, 0x1p101f);
+        vec3 o = v3(x, rng_range(&g, -1, 1), rng_range(&g, -1, 1));
+        vec3 target = v3(rng_range(&g, box.min.x, box.max.x), rng_range(&g, box.min.y, box.max.y), 0.0f);
+        ray r = ray_make(o, v3_sub(target, o));
+        for (int t = 0; t < 2; t++) {
+            tri_test test = t ? TRI_MOLLER : TRI_WATERTIGHT;
+            hit hb = hit_none(INFINITY), ht = hit_none(INFINITY);
+            brute_intersect(&m, &r, test, &hb);
+            bvh_intersect(&b, &m, &r, test, &ht, NULL);
+            differ += hb.prim != ht.prim || hb.t != ht.t;
+            hits += hb.prim != NO_HIT;
+        }
+    }
+    ck_assert_msg(hits > 1000, "only %d hits", hits);
+    ck_assert_msg(differ == 0, "%d answers unlike brute force", differ);
+    bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
 /* A root that is a leaf keeps its box test (interior roots do without: their
  * children's boxes cull): a ray that misses the box tries none of its triangles,
  * however many. 5000 identical triangles, all one leaf, as binning or the SAH
@@ -382,6 +424,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_init_refuses_nan);
     tcase_add_test(tc, test_empty_mesh_tree);
     tcase_add_test(tc, test_root_leaf_box_culls);
+    tcase_add_test(tc, test_far_origins_match_brute);
     tcase_add_test(tc, test_traversal_counts_and_order);
     tcase_add_test(tc, test_deep_chain_traversal);
     tcase_add_test(tc, test_finish_on_a_cycle_returns);
