@@ -315,6 +315,12 @@ void bvh_pair_entry(const ray *r, const bvh_node *pair, float tmax, float pad, f
  * such rays, README). The pad leaves 2^-21 for the rounding of the moved origin
  * and of b - o (at most 2^-23 of the magnitude). Computed per ray, from the root's
  * box: a few operations against the tens of pair tests that follow. */
+/* The smallest pad: in a scene below 2^-126 the relative pad underflows to 0, while
+ * a box entered and left on one face there gets subnormal distances that round
+ * apart by 2^-149 each, which the relative far pad cannot cover (a review: 153 of
+ * 20,000 rays near the shared edges of a grid at 2^-140 missed). 8 of the smallest
+ * subnormals in space; it changes nothing from 2^-126 up. */
+#define BOX_PAD_MIN 0x1p-146f
 static inline float box_pad(const bvh *b, const ray *r)
 {
     const bvh_node *root = &b->nodes[0];
@@ -330,7 +336,7 @@ static inline float box_pad(const bvh *b, const ray *r)
     __m128 m = _mm_max_ps(o, _mm_max_ps(lo, hi));
     m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
     m = _mm_max_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
-    return 0x1p-20f * _mm_cvtss_f32(m);
+    return f_max(0x1p-20f * _mm_cvtss_f32(m), BOX_PAD_MIN);
 #else
     const float v[9] = { r->o.x, r->o.y, r->o.z, root->bmin[0], root->bmin[1], root->bmin[2],
                          root->bmax[0], root->bmax[1], root->bmax[2] };
@@ -339,7 +345,7 @@ static inline float box_pad(const bvh *b, const ray *r)
         float a = fabsf(v[k]);
         m = a > m && a <= FLT_MAX ? a : m;    /* NaN and inf left out */
     }
-    return 0x1p-20f * m;
+    return f_max(0x1p-20f * m, BOX_PAD_MIN);
 #endif
 }
 

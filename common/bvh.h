@@ -89,7 +89,8 @@ static inline void node_set_box(bvh_node *n, aabb a)
 
 /* Closest hit along r within (RAY_TMIN, h->t]: nearest child first, iterative, with
  * a stack sized from the depth; every box grown by a small pad (bvh.c, box_pad), so
- * that the answer is brute force's. Updates h; stats may be NULL. */
+ * that a hit the triangle test accepts just outside its box is not culled with the
+ * box. Updates h; stats may be NULL. */
 void bvh_intersect(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, trav_stats *stats);
 /* ray_box_entry_pad on both boxes of the sibling pair pair[0], pair[1], as traversal
  * computes it (4-lane SSE2 where available): d[0], d[1] are bit for bit

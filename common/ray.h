@@ -105,7 +105,8 @@ static inline float ray_box_entry_to(const ray *r, const float bmin[3], const fl
  * bvh.c, traverse): per axis the origin is moved by pad towards the near plane's
  * outside for the near distance and the other way for the far one, which moves each
  * plane out by pad. In the halved frame of hs (ray.h above) the move is pad * hs, so
- * that nothing overflows near 2^127. */
+ * that the moved origin stays finite near 2^127; b minus it may still overflow, to
+ * an infinity on the side that only widens the interval. */
 static inline float ray_box_entry_pad(const ray *r, const float bmin[3], const float bmax[3], float limit, float pad)
 {
     const float o[3] = { r->o.x, r->o.y, r->o.z }, rd[3] = { r->rd.x, r->rd.y, r->rd.z };

@@ -281,6 +281,35 @@ START_TEST(test_far_origins_match_brute)
 }
 END_TEST
 
+/* A scene below 2^-126, where the relative pad underflows to 0: a ray that crosses
+ * the triangle's box on one face has subnormal entry and exit distances that round
+ * apart, and was culled (from a review); BOX_PAD_MIN keeps it. */
+START_TEST(test_subnormal_scene_box_not_culled)
+{
+    const float s = 0x1p-140f;
+    mesh m;
+    ck_assert_int_eq(mesh_alloc(&m, 1), 0);
+    m.tris[0] = (tri){ v3(3 * s, 1 * s, 0), v3(4 * s, 2 * s, 0), v3(3 * s, 2 * s, 0) };
+    mesh_update_centroids(&m);
+    bvh b;
+    char err[256];
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
+    bvh_finish(&b, &m);
+    ray r = ray_make(v3(0x1.08p-138f, 0x1.548p-140f, 0x1.508p-140f), v3(-0x1.6989dp-11f, 0x1.a5cb72p-13f, -0x1.a66c22p-11f));
+    for (int t = 0; t < 2; t++) {
+        tri_test test = t ? TRI_MOLLER : TRI_WATERTIGHT;
+        hit hb = hit_none(INFINITY), ht = hit_none(INFINITY);
+        brute_intersect(&m, &r, test, &hb);
+        bvh_intersect(&b, &m, &r, test, &ht, NULL);
+        ck_assert_uint_eq(hb.prim, 0);
+        ck_assert_msg(ht.prim == hb.prim && ht.t == hb.t, "%s: the BVH hits %u at %a", tri_test_name(test), ht.prim,
+                      (double)ht.t);
+        ck_assert_int_eq(bvh_occluded(&b, &m, &r, test, INFINITY, NULL), 1);
+    }
+    bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
 /* A root that is a leaf keeps its box test (interior roots do without: their
  * children's boxes cull): a ray that misses the box tries none of its triangles,
  * however many. 5000 identical triangles, all one leaf, as binning or the SAH
@@ -415,6 +444,7 @@ END_TEST
 TCase *tcase_bvh(void)
 {
     TCase *tc = tcase_create("bvh");
+    tcase_set_timeout(tc, 60);                 /* the sanitized build is 10 times slower */
     tcase_add_test(tc, test_node_is_32_bytes);
     tcase_add_test(tc, test_hand_tree_valid_and_metrics);
     tcase_add_test(tc, test_validate_catches_corruption);
@@ -425,6 +455,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_empty_mesh_tree);
     tcase_add_test(tc, test_root_leaf_box_culls);
     tcase_add_test(tc, test_far_origins_match_brute);
+    tcase_add_test(tc, test_subnormal_scene_box_not_culled);
     tcase_add_test(tc, test_traversal_counts_and_order);
     tcase_add_test(tc, test_deep_chain_traversal);
     tcase_add_test(tc, test_finish_on_a_cycle_returns);
