@@ -169,8 +169,7 @@ START_TEST(test_finish_leaf_order_and_pairs)
     ck_assert_msg(scene_load("random:3000:5", &s, err, sizeof err) == 0, "%s", err);
     const mesh *m = &s.mesh;
     ck_assert_int_eq(bvh_init(&b, m, err, sizeof err), 0);
-    for (uint32_t i = 0; i < b.nodes_used; i++)
-        if (b.nodes[i].tri_count > 4) bvh_split_node(&b, m, i, b.nodes[i].tri_count / 2);
+    split_halves(&b, m, 4);
     bvh_finish(&b, m);
     ck_assert_ptr_nonnull(b.tris);
     for (uint32_t i = 0; i < b.tri_count; i++)
@@ -254,8 +253,7 @@ START_TEST(test_far_origins_match_brute)
     bvh b;
     char err[256];
     ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
-    for (uint32_t i = 0; i < b.nodes_used; i++)
-        if (b.nodes[i].tri_count > 1) bvh_split_node(&b, &m, i, b.nodes[i].tri_count / 2);
+    split_halves(&b, &m, 1);
     bvh_finish(&b, &m);
     ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
     aabb box = mesh_bounds(&m);
@@ -431,8 +429,7 @@ START_TEST(test_hand_tree_matches_brute)
     ck_assert_int_eq(gen_random(&m, 500, 3), 0);
     ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
     /* Split every node in index order until leaves hold 8: a poor but valid tree. */
-    for (uint32_t i = 0; i < b.nodes_used; i++)
-        if (b.nodes[i].tri_count > 8) bvh_split_node(&b, &m, i, b.nodes[i].tri_count / 2);
+    split_halves(&b, &m, 8);
     bvh_finish(&b, &m);
     ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
     ck_assert_uint_eq(bvh_differ_from_brute(&b, &m, TRI_WATERTIGHT, 2000, 11), 0);

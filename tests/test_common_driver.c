@@ -53,14 +53,12 @@ static const lesson fake = { .id = ID, .title = "lesson_main end to end", .defau
                              .help = NULL, .parse_option = leaf_option, .variants = leaf_variants,
                              .nvariants = 2, .after_scene = note_scene };
 
-/* Halves every node down to one triangle a leaf, with bvh.h's building blocks:
- * children come after their parent, so one pass in node order reaches them all. */
+/* Every triangle its own leaf (test_util's split_halves). */
 static int halves(bvh *b, const mesh *m, const void *opts, char *err, size_t errlen)
 {
     (void)opts;
     if (bvh_init(b, m, err, errlen) != 0) return -1;
-    for (uint32_t i = 0; i < b->nodes_used; i++)
-        if (b->nodes[i].tri_count > 1) bvh_split_node(b, m, i, b->nodes[i].tri_count / 2);
+    split_halves(b, m, 1);
     return 0;
 }
 static const lesson_variant leaf_and_halves[] = {

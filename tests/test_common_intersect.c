@@ -577,8 +577,7 @@ START_TEST(test_slab_subnormal_direction)
     bvh b;
     char err[256];
     ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);       /* halves in index order */
-    for (uint32_t i = 0; i < b.nodes_used; i++)
-        if (b.nodes[i].tri_count > 4) bvh_split_node(&b, &m, i, b.nodes[i].tri_count / 2);
+    split_halves(&b, &m, 4);
     bvh_finish(&b, &m);
     ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
     rng g = rng_seed(5);

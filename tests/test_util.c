@@ -79,6 +79,12 @@ static unsigned long check_ray(const bvh *b, const mesh *m, tri_test test, ray r
     return bad;
 }
 
+void split_halves(bvh *b, const mesh *m, uint32_t max_leaf)
+{
+    for (uint32_t i = 0; i < b->nodes_used; i++)
+        if (b->nodes[i].tri_count > max_leaf) bvh_split_node(b, m, i, b->nodes[i].tri_count / 2);
+}
+
 unsigned long bvh_differ_from_brute(const bvh *b, const mesh *m, tri_test test, int nrays, unsigned seed)
 {
     rng g = rng_seed(seed);

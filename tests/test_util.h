@@ -25,6 +25,10 @@ const char *write_temp_text(const char *name, const char *text);
  * closest hits differ (triangle or t), for the given triangle test. Any-hit queries
  * are checked too: bvh_occluded must agree with whether brute force hits. */
 unsigned long bvh_differ_from_brute(const bvh *b, const mesh *m, tri_test test, int nrays, unsigned seed);
+/* A tree without a builder: every node of more than max_leaf triangles is split in
+ * halves by index (bvh_split_node), children after their parent, so one pass in
+ * node order reaches them all. b must come from bvh_init. */
+void split_halves(bvh *b, const mesh *m, uint32_t max_leaf);
 /* What mesh.centroids[i] must be, written out apart from mesh.c: the centre of the
  * triangle's bounding box, halved in double. */
 vec3 expected_centroid(const tri *t);
