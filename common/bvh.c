@@ -326,7 +326,9 @@ static inline float box_pad(const bvh *b, const ray *r)
     const bvh_node *root = &b->nodes[0];
 #ifdef __SSE2__
     /* The same maximum, four lanes at a time (the fourth lane of the root's loads
-     * holds integers: masked off). */
+     * holds integers: masked off). Against the scalar loop below, elephant random rays
+     * 2.48-2.55 Mrays/s instead of 2.40-2.41 and primary rays 10.05-10.43 instead of
+     * 9.76-10.03 (a throwaway loop, 3 alternating pairs). */
     const __m128 abs = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), big = _mm_set1_ps(FLT_MAX);
     const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
     __m128 o = _mm_and_ps(_mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f), abs);

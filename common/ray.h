@@ -81,32 +81,16 @@ const char *tri_test_name(tri_test test);
 /* The end of the interval the slab test accepts, for the closest hit so far at tmax. */
 static inline float slab_limit(float tmax) { return tmax * SLAB_TMAX_PAD + SLAB_TMAX_TINY; }
 
-/* Robust slab test (Ize, JCGT 2013). Returns the entry distance, or +inf on a miss
- * of [RAY_TMIN, slab_limit(tmax)] (ray_box_entry_to: of [RAY_TMIN, limit]). Zero
- * direction components give +-inf reciprocals; an origin on a slab plane then gives
- * 0*inf = NaN, which the comparisons drop. */
-static inline float ray_box_entry_to(const ray *r, const float bmin[3], const float bmax[3], float limit)
-{
-    float t0 = RAY_TMIN, t1 = limit;
-    float tn, tf;
-    /* (x * 1 is x, bit for bit, so rs and hs cost nothing in what the usual rays get.) */
-    tn = ((r->sign[0] ? bmax[0] : bmin[0]) * r->hs.x - r->o.x * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x;
-    tf = ((r->sign[0] ? bmin[0] : bmax[0]) * r->hs.x - r->o.x * r->hs.x) * r->rs.x * r->rd.x * r->ihs.x * SLAB_FAR_PAD;
-    t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = ((r->sign[1] ? bmax[1] : bmin[1]) * r->hs.y - r->o.y * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y;
-    tf = ((r->sign[1] ? bmin[1] : bmax[1]) * r->hs.y - r->o.y * r->hs.y) * r->rs.y * r->rd.y * r->ihs.y * SLAB_FAR_PAD;
-    t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    tn = ((r->sign[2] ? bmax[2] : bmin[2]) * r->hs.z - r->o.z * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z;
-    tf = ((r->sign[2] ? bmin[2] : bmax[2]) * r->hs.z - r->o.z * r->hs.z) * r->rs.z * r->rd.z * r->ihs.z * SLAB_FAR_PAD;
-    t0 = tn > t0 ? tn : t0; t1 = tf < t1 ? tf : t1;
-    return t0 <= t1 ? t0 : INFINITY;
-}
-/* ray_box_entry_to on the box grown by pad on every side, as traversal tests it (see
- * bvh.c, traverse): per axis the origin is moved by pad towards the near plane's
- * outside for the near distance and the other way for the far one, which moves each
- * plane out by pad. In the halved frame of hs (ray.h above) the move is pad * hs, so
- * that the moved origin stays finite near 2^127; b minus it may still overflow, to
- * an infinity on the side that only widens the interval. */
+/* Robust slab test (Ize, JCGT 2013) on the box grown by pad on every side (traversal
+ * pads, bvh.c box_pad; ray_box_entry_to does not). Returns the entry distance, or
+ * +inf on a miss of [RAY_TMIN, limit]. Per axis the origin is moved by pad towards
+ * the near plane's outside for the near distance and the other way for the far one,
+ * which moves each plane out by pad. In the halved frame of hs (ray.h above) the move
+ * is pad * hs, so that the moved origin stays finite near 2^127; b minus it may still
+ * overflow, to an infinity on the side that only widens the interval. Zero direction
+ * components give +-inf reciprocals; an origin on a slab plane then gives 0*inf = NaN,
+ * which the comparisons drop. (x * 1 is x and x + 0 is x in value, so rs, hs and a
+ * pad of 0 change nothing in what the usual rays get.) */
 static inline float ray_box_entry_pad(const ray *r, const float bmin[3], const float bmax[3], float limit, float pad)
 {
     const float o[3] = { r->o.x, r->o.y, r->o.z }, rd[3] = { r->rd.x, r->rd.y, r->rd.z };
@@ -123,6 +107,13 @@ static inline float ray_box_entry_pad(const ray *r, const float bmin[3], const f
     }
     return t0 <= t1 ? t0 : INFINITY;
 }
+/* The slab test of the box itself: the entry distance within [RAY_TMIN, limit], or
+ * +inf. */
+static inline float ray_box_entry_to(const ray *r, const float bmin[3], const float bmax[3], float limit)
+{
+    return ray_box_entry_pad(r, bmin, bmax, limit, 0.0f);
+}
+/* The same within [RAY_TMIN, slab_limit(tmax)]. */
 static inline float ray_box_entry(const ray *r, const float bmin[3], const float bmax[3], float tmax)
 {
     return ray_box_entry_to(r, bmin, bmax, slab_limit(tmax));
