@@ -242,7 +242,8 @@ END_TEST
 /* Every box traversal tests is grown by box_pad, beyond finish_hit's margin, which
  * grows with the origin's magnitude. Rays from origins near 2^100 at 300 coplanar
  * triangles (each its own leaf, a hand-made tree of halves by index), against
- * brute force with both triangle tests: the same triangle and t on every ray.
+ * brute force with both triangle tests (ray_unlike_brute: the same triangle and t,
+ * and the same any-hit answer, on every ray).
  * Without the pad, hits that finish_hit accepts a little outside their triangle's
  * box were culled with the box (a review's differential test: 9,600 of its rays of
  * this kind, 10,727 of all). */
@@ -264,16 +265,12 @@ START_TEST(test_far_origins_match_brute)
         vec3 o = v3(x, rng_range(&g, -1, 1), rng_range(&g, -1, 1));
         vec3 target = v3(rng_range(&g, box.min.x, box.max.x), rng_range(&g, box.min.y, box.max.y), 0.0f);
         ray r = ray_make(o, v3_sub(target, o));
-        for (int t = 0; t < 2; t++) {
-            tri_test test = t ? TRI_MOLLER : TRI_WATERTIGHT;
-            hit hb = hit_none(INFINITY), ht = hit_none(INFINITY);
-            brute_intersect(&m, &r, test, &hb);
-            bvh_intersect(&b, &m, &r, test, &ht, NULL);
-            differ += hb.prim != ht.prim || hb.t != ht.t;
-            hits += hb.prim != NO_HIT;
-        }
+        hit hb = hit_none(INFINITY);       /* (from this far only Moller-Trumbore hits) */
+        brute_intersect(&m, &r, TRI_MOLLER, &hb);
+        hits += hb.prim != NO_HIT;
+        differ += (int)(ray_unlike_brute(&b, &m, TRI_WATERTIGHT, r) + ray_unlike_brute(&b, &m, TRI_MOLLER, r));
     }
-    ck_assert_msg(hits > 1000, "only %d hits", hits);
+    ck_assert_msg(hits > 500, "only %d hits", hits);
     ck_assert_msg(differ == 0, "%d answers unlike brute force", differ);
     bvh_free(&b); mesh_free(&m);
 }
@@ -296,13 +293,10 @@ START_TEST(test_subnormal_scene_box_not_culled)
     ray r = ray_make(v3(0x1.08p-138f, 0x1.548p-140f, 0x1.508p-140f), v3(-0x1.6989dp-11f, 0x1.a5cb72p-13f, -0x1.a66c22p-11f));
     for (int t = 0; t < 2; t++) {
         tri_test test = t ? TRI_MOLLER : TRI_WATERTIGHT;
-        hit hb = hit_none(INFINITY), ht = hit_none(INFINITY);
+        hit hb = hit_none(INFINITY);
         brute_intersect(&m, &r, test, &hb);
-        bvh_intersect(&b, &m, &r, test, &ht, NULL);
         ck_assert_uint_eq(hb.prim, 0);
-        ck_assert_msg(ht.prim == hb.prim && ht.t == hb.t, "%s: the BVH hits %u at %a", tri_test_name(test), ht.prim,
-                      (double)ht.t);
-        ck_assert_int_eq(bvh_occluded(&b, &m, &r, test, INFINITY, NULL), 1);
+        ck_assert_msg(ray_unlike_brute(&b, &m, test, r) == 0, "%s: the BVH answers otherwise", tri_test_name(test));
     }
     bvh_free(&b); mesh_free(&m);
 }

@@ -67,7 +67,7 @@ static int same_hit(const hit *a, const hit *b)
     return a->prim == b->prim && (a->prim == NO_HIT || a->t == b->t);
 }
 
-static unsigned long check_ray(const bvh *b, const mesh *m, tri_test test, ray r)
+unsigned long ray_unlike_brute(const bvh *b, const mesh *m, tri_test test, ray r)
 {
     hit hb = hit_none(INFINITY), hr = hit_none(INFINITY);
     bvh_intersect(b, m, &r, test, &hb, NULL);
@@ -102,12 +102,12 @@ unsigned long bvh_differ_from_brute(const bvh *b, const mesh *m, tri_test test, 
             vec3 to = v3_sub(target, o);
             if (v3_length(to) > 0) d = v3_normalize(to);
         }
-        bad += check_ray(b, m, test, ray_make(o, d));
+        bad += ray_unlike_brute(b, m, test, ray_make(o, d));
     }
     camera c = camera_frame(box);
     camera_basis cb = camera_basis_make(&c, 32, 24);
     for (int y = 0; y < 24; y++)
-        for (int x = 0; x < 32; x++) bad += check_ray(b, m, test, camera_ray(&cb, x, y));
+        for (int x = 0; x < 32; x++) bad += ray_unlike_brute(b, m, test, camera_ray(&cb, x, y));
     return bad;
 }
 

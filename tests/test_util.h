@@ -25,6 +25,9 @@ const char *write_temp_text(const char *name, const char *text);
  * closest hits differ (triangle or t), for the given triangle test. Any-hit queries
  * are checked too: bvh_occluded must agree with whether brute force hits. */
 unsigned long bvh_differ_from_brute(const bvh *b, const mesh *m, tri_test test, int nrays, unsigned seed);
+/* The same for one ray: 0 when the closest hit (triangle and t) and the any-hit
+ * answer are brute force's, else how many of the two are not. */
+unsigned long ray_unlike_brute(const bvh *b, const mesh *m, tri_test test, ray r);
 /* A tree without a builder: every node of more than max_leaf triangles is split in
  * halves by index (bvh_split_node), children after their parent, so one pass in
  * node order reaches them all. b must come from bvh_init. */
