@@ -6,6 +6,7 @@
 #include <time.h>
 #ifdef __linux__
 #include <sched.h>
+#include <sys/resource.h>
 #endif
 #include "harness.h"
 
@@ -21,6 +22,15 @@ double thread_cpu_ms(void)
     struct timespec ts;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+long thread_page_faults(void)
+{
+#ifdef __linux__
+    struct rusage u;
+    if (getrusage(RUSAGE_THREAD, &u) == 0) return u.ru_minflt + u.ru_majflt;
+#endif
+    return -1;
 }
 
 static int cmp_double(const void *a, const void *b)

@@ -8,6 +8,11 @@ double now_ms(void);                       /* CLOCK_MONOTONIC, in milliseconds *
 /* This thread's CPU time, ms: leaves out the time it waited for a core, which the
  * wall clock counts on a machine shared with other work. */
 double thread_cpu_ms(void);
+/* The page faults this thread has taken so far (minor and major), or -1 where it
+ * cannot tell (not Linux). On the benchmark machine, a VM, a fault of a 4 KB page
+ * costs about 9 us: a build that gets its memory back from the system each time
+ * pays for it (bench_04_binning prints the count per build). */
+long thread_page_faults(void);
 /* The median of v[0..n-1] (n >= 1); sorts v. */
 double harness_median(double *v, int n);
 

@@ -80,6 +80,27 @@ START_TEST(test_harness_median)
 }
 END_TEST
 
+/* The page-fault count the benchmark prints per build: memory never touched before
+ * faults in when first written, and the count only grows. */
+START_TEST(test_harness_page_faults)
+{
+    long before = thread_page_faults();
+#ifdef __linux__
+    ck_assert(before >= 0);
+#else
+    if (before < 0) return;
+#endif
+    size_t bytes = (size_t)8 << 20;
+    unsigned char *fresh = malloc(bytes);      /* above glibc's mmap threshold: new pages */
+    ck_assert_ptr_nonnull(fresh);
+    for (size_t i = 0; i < bytes; i += 4096) fresh[i] = (unsigned char)i;
+    long after = thread_page_faults();
+    ck_assert_int_gt(after, before);
+    ck_assert_int_ge(thread_page_faults(), after);
+    free(fresh);
+}
+END_TEST
+
 /* harness_pin: to the lowest allowed CPU, or to the one BENCH_CPU names; refused,
  * and nothing changed, for a CPU not allowed or not a number; harness_unpin gives
  * the old set back. */
@@ -179,6 +200,7 @@ TCase *tcase_math(void)
     tcase_add_test(tc, test_minmax_drop_nan);
     tcase_add_test(tc, test_aabb_grow_union_area);
     tcase_add_test(tc, test_harness_median);
+    tcase_add_test(tc, test_harness_page_faults);
     tcase_add_test(tc, test_harness_pin);
     tcase_add_test(tc, test_driver_result_helpers);
     tcase_add_test(tc, test_driver_int_option);

@@ -55,7 +55,8 @@ static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", 
 
 /* --- Builds, timed ---------------------------------------------------------- */
 
-typedef struct { double wall, cpu; } build_time;
+/* faults: the page faults the timed part took (thread_page_faults), -1 where unknown. */
+typedef struct { double wall, cpu, faults; } build_time;
 
 /* The timed build: BINS_DEFAULT bins, fewer at small nodes. The adaptive count
  * builds about 6% faster than the fixed one, at +0.3-0.5% SAH (node_bins gives the
@@ -82,12 +83,15 @@ static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh 
     o.threads = threads;
     char err[256];
     bvh b;
+    long f0 = thread_page_faults();
     double w0 = now_ms(), c0 = thread_cpu_ms();
     if (build_binned(&b, m, &o, err, sizeof err) != 0) { fprintf(stderr, "build failed: %s\n", err); return -1; }
     bvh_finish(&b, m);
     double c1 = thread_cpu_ms(), w1 = now_ms();
+    long f1 = thread_page_faults();
     t->wall = w1 - w0;
     t->cpu = c1 - c0;
+    t->faults = f0 >= 0 && f1 >= 0 ? (double)(f1 - f0) : -1.0;
     int rc = 0;
     if (bvh_validate(&b, m, err, sizeof err) != 0) { fprintf(stderr, "invalid tree: %s\n", err); rc = -1; }
     if (ref && !bvh_equal(&b, ref)) { fprintf(stderr, "the builds differ (%d threads)\n", threads); rc = -1; }
@@ -107,7 +111,8 @@ typedef int (*other_build)(void *ctx, build_time *t);
 static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, build_rounds *out)
 {
     double w1[REPS], c1[REPS], w2[REPS], c2[REPS], we[REPS], ce[REPS], rw[REPS], rc[REPS], sp[REPS];
-    build_time t1, t2, te = { 0, 0 };
+    double f1[REPS], fe[REPS];
+    build_time t1, t2, te = { 0, 0, -1.0 };
     int bad = build_ours_once(m, 1, &t1, NULL, keep);
     if (bad) return -1;
     bad |= build_ours_once(m, 2, &t2, keep, NULL);
@@ -122,6 +127,7 @@ static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, 
         bad |= build_ours_once(m, 1, &t1, keep, NULL);
         bad |= build_ours_once(m, 2, &t2, keep, NULL);
         if (theirs) bad |= theirs(ctx, &warm) | theirs(ctx, &te);
+        f1[k] = t1.faults; fe[k] = te.faults;
         w1[k] = t1.wall; c1[k] = t1.cpu; w2[k] = t2.wall; c2[k] = t2.cpu; we[k] = te.wall; ce[k] = te.cpu;
         rw[k] = theirs ? t1.wall / te.wall : 0.0;
         rc[k] = theirs ? t1.cpu / te.cpu : 0.0;
@@ -131,10 +137,20 @@ static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, 
     out->one.wall = harness_median(w1, REPS); out->one.cpu = harness_median(c1, REPS);
     out->two.wall = harness_median(w2, REPS); out->two.cpu = harness_median(c2, REPS);
     out->theirs.wall = harness_median(we, REPS); out->theirs.cpu = harness_median(ce, REPS);
+    out->one.faults = harness_median(f1, REPS); out->theirs.faults = harness_median(fe, REPS);
     out->ratio_wall = harness_median(rw, REPS);
     out->ratio_cpu = harness_median(rc, REPS);
     out->speedup = harness_median(sp, REPS);
     return 0;
+}
+
+/* "ours/theirs" page faults for the table, "-" for an unknown count. */
+static void fault_pair(char *out, size_t len, double ours, double theirs)
+{
+    char a[16] = "-", b[16] = "-";
+    if (ours >= 0) snprintf(a, sizeof a, "%.0f", ours);
+    if (theirs >= 0) snprintf(b, sizeof b, "%.0f", theirs);
+    snprintf(out, len, "%s/%s", a, b);
 }
 
 /* --- Rays --------------------------------------------------------------------- */
@@ -218,12 +234,15 @@ static int build_embree_once(void *ctx, build_time *t)
 {
     embree_build *e = ctx;
     RTCScene s = embree_scene(e->dev, e->m);
+    long f0 = thread_page_faults();
     double w0 = now_ms(), c0 = thread_cpu_ms();
     rtcCommitScene(s);
     double c1 = thread_cpu_ms(), w1 = now_ms();
+    long f1 = thread_page_faults();
     rtcReleaseScene(s);
     t->wall = w1 - w0;
     t->cpu = c1 - c0;
+    t->faults = f0 >= 0 && f1 >= 0 ? (double)(f1 - f0) : -1.0;
     return rtcGetDeviceError(e->dev) == RTC_ERROR_NONE ? 0 : -1;
 }
 
@@ -527,8 +546,9 @@ int main(int argc, char **argv)
     printf("binned build: K = %d bins, adaptive (min(K, 4 + N/5) at a node of N), SAH termination (lesson 03),\n"
            "C_trav = C_isect = 1; median of %d rounds after a warm-up; in each round ours on one thread, ours on two\n"
            "and Embree's run back to back; the ratios are the medians of the rounds' ratios\n\n", BINS_DEFAULT, REPS);
-    printf("%-15s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s\n", "scene", "tris", "ours ms", "Mtri/s",
-           "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri");
+    printf("%-15s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s %11s\n", "scene", "tris", "ours ms", "Mtri/s",
+           "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri",
+           "faults o/e");
     struct { scene s; bvh tree; int ok; } all[MAX_SCENES];
     for (int si = 0; si < NSCENES; si++) {
         char err[512];
@@ -559,14 +579,16 @@ int main(int argc, char **argv)
         double ours_mtri = m->count / (t.one.wall * 1e3);
         char tag[TAG_WIDTH + 1];
         scene_tag(scenes[si], tag, sizeof tag);
+        char faults[32];
+        fault_pair(faults, sizeof faults, t.one.faults, t.theirs.faults);
 #ifdef HAVE_EMBREE
         double esah = embree_sah(dev, m);
-        printf("%-15s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f\n", tag, m->count,
-               t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall, t.ratio_cpu, sah,
-               esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri);
+        printf("%-15s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", tag,
+               m->count, t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall,
+               t.ratio_cpu, sah, esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri, faults);
 #else
-        printf("%-15s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f\n", tag, m->count, t.one.wall,
-               ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri);
+        printf("%-15s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", tag, m->count,
+               t.one.wall, ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri, faults);
 #endif
         fflush(stdout);
         /* Traversal runs on the fixed-K tree (traced_build), checked like the others. */
@@ -591,7 +613,10 @@ int main(int argc, char **argv)
            "fails). B/tri: peak bytes per triangle, counted from the build's allocations (nodes 2N x 32 B, tri_idx\n"
            "4 B, prim_refs %zu B, each block of 2 MB or more rounded up to whole 2 MB pages; %zu B of bins), mesh\n"
            "excluded; bvh_finish's leaf-order copy of the triangles (%zu B) is made after the prim_refs are freed,\n"
-           "and does not raise the peak.\n\n",
+           "and does not raise the peak. faults o/e: page faults in a timed one-thread build, ours / Embree's\n"
+           "(medians; - where unknown). Each costs about 9 us on the benchmark machine (a VM): where glibc hands a\n"
+           "build's freed memory back to the system, the next build faults it in again (elk: 40 faults, 1.2 ms\n"
+           "instead of 0.8); which builds it happens to depends on the allocator's state, not on the builder.\n\n",
            sizeof(prim_ref), sizeof(bin_set), sizeof(tri));
 
     printf("traversal, one thread, closest hit, over our tree with K = %d at every node (Mrays/s: median of %d\n"
