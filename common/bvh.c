@@ -67,7 +67,7 @@ int bvh_alloc(bvh *b, uint32_t n)
     return 0;
 }
 
-int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
+int bvh_prepare(bvh *b, const mesh *m, char *err, size_t errlen)
 {
     memset(b, 0, sizeof *b);
     long bad = mesh_find_nonfinite(m);
@@ -75,11 +75,17 @@ int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
         snprintf(err, errlen, "triangle %ld has a NaN or infinite coordinate", bad);
         return -1;
     }
-    uint32_t n = m->count;
-    if (bvh_alloc(b, n) != 0) {
-        snprintf(err, errlen, "out of memory for a BVH over %u triangles", n);
+    if (bvh_alloc(b, m->count) != 0) {
+        snprintf(err, errlen, "out of memory for a BVH over %u triangles", m->count);
         return -1;
     }
+    return 0;
+}
+
+int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen)
+{
+    if (bvh_prepare(b, m, err, errlen) != 0) return -1;
+    uint32_t n = m->count;
     for (uint32_t i = 0; i < n; i++) b->tri_idx[i] = i;
     b->tri_count = n;
     b->nodes_used = 1;

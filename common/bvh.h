@@ -54,7 +54,11 @@ void *bvh_alloc_large(size_t bytes);
  * to whole 2 MB pages. */
 size_t bvh_large_bytes(size_t bytes);
 
-/* bvh_alloc, then fill tri_idx with 0..N-1 and make
+/* What every builder starts with: refuse a mesh with NaN or inf (returns -1, the
+ * triangle named in err), then bvh_alloc for its triangles (-1 and a message when
+ * out of memory). */
+int bvh_prepare(bvh *b, const mesh *m, char *err, size_t errlen);
+/* bvh_prepare, then fill tri_idx with 0..N-1 and make
  * node 0 a leaf over all triangles with its bounds. An empty mesh gives an empty
  * root leaf. Refuses (returns -1, message in err) a mesh with NaN or inf. */
 int bvh_init(bvh *b, const mesh *m, char *err, size_t errlen);

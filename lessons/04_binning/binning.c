@@ -295,18 +295,12 @@ int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
         snprintf(err, errlen, "bins must be %d..%d and threads 1..%d", BINS_MIN, BINS_MAX, THREADS_MAX);
         return -1;
     }
-    long bad = mesh_find_nonfinite(m);
-    if (bad >= 0) {
-        snprintf(err, errlen, "triangle %ld has a NaN or infinite coordinate", bad);
-        return -1;
-    }
-    /* What bvh_init allocates, without its two passes over the triangles: ours follow.
-     * (Blocks of 2 MB and more go on huge pages: see bvh_alloc_large.) */
-    int got = bvh_alloc(b, n);
+    /* bvh_init without its two passes over the triangles: ours follow. (Blocks of
+     * 2 MB and more go on huge pages: see bvh_alloc_large.) */
+    if (bvh_prepare(b, m, err, errlen) != 0) return -1;
     prim_ref *refs = bvh_alloc_large((size_t)(n > 0 ? n : 1) * sizeof *refs);
-    if (got != 0 || !refs) {
+    if (!refs) {
         bvh_free(b);
-        free(refs);
         snprintf(err, errlen, "out of memory for a BVH over %u triangles", n);
         return -1;
     }
