@@ -91,13 +91,16 @@ START_TEST(test_harness_page_faults)
     if (before < 0) return;
 #endif
     size_t bytes = (size_t)8 << 20;
-    unsigned char *fresh = malloc(bytes);      /* above glibc's mmap threshold: new pages */
-    ck_assert_ptr_nonnull(fresh);
+    /* Above glibc's mmap threshold: new pages. Written through a volatile pointer, or
+     * clang -O2 drops the block and its stores altogether (nothing reads them). */
+    unsigned char *block = malloc(bytes);
+    ck_assert_ptr_nonnull(block);
+    volatile unsigned char *fresh = block;
     for (size_t i = 0; i < bytes; i += 4096) fresh[i] = (unsigned char)i;
     long after = thread_page_faults();
     ck_assert_int_gt(after, before);
     ck_assert_int_ge(thread_page_faults(), after);
-    free(fresh);
+    free(block);
 }
 END_TEST
 
