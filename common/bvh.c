@@ -192,9 +192,11 @@ void bvh_finish(bvh *b, const mesh *m)
         for (uint32_t i = 0; i < b->tri_count; i++) b->tris[i] = m->tris[b->tri_idx[i]];
 }
 
-/* Nearest-child-first traversal. With one child pushed per interior node on the
- * way down, the stack never holds more than `depth` entries. */
-#define LOCAL_STACK 64
+/* Nearest-child-first traversal. A step pushes at most one node per level it goes
+ * down (one of two children) or three per two levels (three of four grandchildren),
+ * so the stack never holds more than 2 * depth + 2 entries: a tree of depth 63 or
+ * less needs no allocation. */
+#define LOCAL_STACK 128
 
 static inline int visit_leaf(const bvh *b, const mesh *m, const bvh_node *n, const ray *r,
                              tri_test test, hit *h, trav_stats *stats)
@@ -218,6 +220,13 @@ static inline int visit_leaf(const bvh *b, const mesh *m, const bvh_node *n, con
 #endif
 
 typedef struct { uint32_t node; float entry; } stack_entry;
+
+/* Start loading what a child of the pair being tested leads to: its own pair of
+ * children, or a leaf's first triangle in the leaf-order copy. */
+static inline void prefetch_next(const bvh_node *nodes, const tri *tris, const bvh_node *c)
+{
+    PREFETCH(c->tri_count && tris ? (const void *)(tris + c->left_first) : (const void *)(nodes + c->left_first));
+}
 
 /* The slab test of ray_box_entry_pad on a sibling pair at once: traversal always
  * tests both children, and they share one cache line (bvh_alloc). With SSE2 (every
@@ -369,8 +378,8 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
 {
     stack_entry local[LOCAL_STACK];
     stack_entry *stack = local;
-    if (b->depth + 1 > LOCAL_STACK) {
-        stack = malloc(((size_t)b->depth + 1) * sizeof *stack);
+    if (2 * (size_t)b->depth + 2 > LOCAL_STACK) {
+        stack = malloc((2 * (size_t)b->depth + 2) * sizeof *stack);
         if (!stack) { fprintf(stderr, "out of memory for a traversal stack\n"); abort(); }
     }
     const bvh_node *nodes = b->nodes;
@@ -384,7 +393,7 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
     const bvh_node *n = &nodes[0];
     /* An interior root's own box is not tested: its children's boxes lie inside it,
      * so a ray that misses it misses them, and it costs one pair test either way (a
-     * miss now counts 3 nodes visited, not 1). Measured with the prefetch of a
+     * miss counts 3 nodes visited, or 5 where the two-level step below starts). Measured with the prefetch of a
      * leaf's triangles (below), in 4 alternating runs of bench_04_binning on the
      * bunny and the armadillo: random rays 0.33-0.35x Embree before, 0.35-0.36
      * without this test, 0.35-0.39 with both (8 runs); primary rays unchanged within
@@ -401,29 +410,72 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
             limit = slab_limit(h->t);
             if (any && found) break;
         } else {
-            /* Visit the nearer child first; the farther one waits on the stack. Both
-             * children lie in one cache line (bvh_alloc); while their boxes are
-             * tested, the lines they lead to are already asked for: a child's own
-             * pair of children, or a leaf's first triangle. */
+            /* Both children lie in one cache line (bvh_alloc); while their boxes are
+             * tested, the lines they lead to are already asked for (prefetch_next). */
             uint32_t left = n->left_first;
-            for (int k = 0; k < 2; k++) {
-                const bvh_node *c = &nodes[left + k];
-                uint32_t at = c->left_first;
-                PREFETCH(c->tri_count && tris ? (const void *)(tris + at) : (const void *)(nodes + at));
-            }
-            float d[2];
-            pair_entry(&pr, &nodes[left], limit, d, scaled);
-            float d1 = d[0], d2 = d[1];
-            visited += 2;
-            uint32_t c1 = left, c2 = left + 1;
-            if (d1 > d2) { float d = d1; d1 = d2; d2 = d; c1 = left + 1; c2 = left; }
-            if (d1 != INFINITY) {
-                if (d2 != INFINITY) {
-                    stack[sp].node = c2;
-                    stack[sp++].entry = d2;
+            const bvh_node *c = &nodes[left];
+            if (c[0].tri_count == 0 && c[1].tri_count == 0) {
+                /* Two levels in one step. Both children are interior: test their four
+                 * children, two pairs in two lines, and not the children's own boxes,
+                 * which contain them (a ray that misses a box misses what lies inside
+                 * it, the same rounding included: the slab test is monotone in the
+                 * planes). The two pair tests do not wait on each other, and the
+                 * branches that pick the next node come once for two levels: the
+                 * step's time goes to predicting them (README, Benchmarks). The same
+                 * answers bit for bit (7.08M rays, a throwaway differential program
+                 * over every builder and scene kind); a throwaway loop, 2 alternating
+                 * pairs: random rays +12% to +17% on the four real meshes, the cow
+                 * and random:200000, primary rays +3% to +10% on the bunny, armadillo
+                 * and elephant, +24% on random:200000, -3% to -6% on the cow.
+                 * Doing the same where one child is a leaf (three boxes) was 1-3%
+                 * slower than this. */
+                uint32_t g0 = c[0].left_first, g1 = c[1].left_first;
+                for (int k = 0; k < 2; k++) {
+                    prefetch_next(nodes, tris, &nodes[g0 + k]);
+                    prefetch_next(nodes, tris, &nodes[g1 + k]);
                 }
-                n = &nodes[c1];
-                continue;
+                float e[2], f[2];
+                pair_entry(&pr, &nodes[g0], limit, e, scaled);
+                pair_entry(&pr, &nodes[g1], limit, f, scaled);
+                visited += 4;
+                /* Each pair nearer first, then the pair with the nearer entry first.
+                 * (The one-level steps ordered the pairs by the children's own boxes,
+                 * not tested here; the answer does not depend on the order, since
+                 * take_hit breaks ties by index, only how soon closer hits cull.) */
+                uint32_t e1 = g0, e2 = g0 + 1, f1 = g1, f2 = g1 + 1;
+                if (e[0] > e[1]) { float t = e[0]; e[0] = e[1]; e[1] = t; e1 = g0 + 1; e2 = g0; }
+                if (f[0] > f[1]) { float t = f[0]; f[0] = f[1]; f[1] = t; f1 = g1 + 1; f2 = g1; }
+                if (e[0] > f[0]) {
+                    float t0 = e[0], t1 = e[1];
+                    uint32_t u1 = e1, u2 = e2;
+                    e[0] = f[0]; e[1] = f[1]; e1 = f1; e2 = f2;
+                    f[0] = t0; f[1] = t1; f1 = u1; f2 = u2;
+                }
+                if (f[1] != INFINITY) { stack[sp].node = f2; stack[sp++].entry = f[1]; }
+                if (f[0] != INFINITY) { stack[sp].node = f1; stack[sp++].entry = f[0]; }
+                if (e[0] != INFINITY) {
+                    if (e[1] != INFINITY) { stack[sp].node = e2; stack[sp++].entry = e[1]; }
+                    n = &nodes[e1];
+                    continue;
+                }
+            } else {
+                /* One level: the nearer child first; the farther one waits on the stack. */
+                prefetch_next(nodes, tris, &c[0]);
+                prefetch_next(nodes, tris, &c[1]);
+                float d[2];
+                pair_entry(&pr, c, limit, d, scaled);
+                float d1 = d[0], d2 = d[1];
+                visited += 2;
+                uint32_t c1 = left, c2 = left + 1;
+                if (d1 > d2) { float d = d1; d1 = d2; d2 = d; c1 = left + 1; c2 = left; }
+                if (d1 != INFINITY) {
+                    if (d2 != INFINITY) {
+                        stack[sp].node = c2;
+                        stack[sp++].entry = d2;
+                    }
+                    n = &nodes[c1];
+                    continue;
+                }
             }
         }
         /* Pop, skipping nodes that begin beyond the closest hit found since they were

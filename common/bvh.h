@@ -34,7 +34,8 @@ typedef struct {
     tri *tris;
 } bvh;
 
-/* Per-ray counters, summed by the caller. NULL means "don't count". */
+/* Per-ray counters, summed by the caller. NULL means "don't count". nodes_visited
+ * counts the root and every node whose box was tested. */
 typedef struct { uint64_t nodes_visited, tris_tested; } trav_stats;
 
 /* Cost constants of the SAH; the defaults are tinybvh's. */
@@ -92,9 +93,10 @@ static inline void node_set_box(bvh_node *n, aabb a)
 /* --- Traversal ----------------------------------------------------------- */
 
 /* Closest hit along r within (RAY_TMIN, h->t]: nearest child first, iterative, with
- * a stack sized from the depth; every box grown by a small pad (bvh.c, box_pad), so
- * that a hit the triangle test accepts just outside its box is not culled with the
- * box. Updates h; stats may be NULL. */
+ * a stack sized from the depth; two levels at a step where both children are
+ * interior (their four children are tested, not their own boxes); every box grown by
+ * a small pad (bvh.c, box_pad), so that a hit the triangle test accepts just outside
+ * its box is not culled with the box. Updates h; stats may be NULL. */
 void bvh_intersect(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h, trav_stats *stats);
 /* ray_box_entry_pad on both boxes of the sibling pair pair[0], pair[1], as traversal
  * computes it (4-lane SSE2 where available): d[0], d[1] are bit for bit

@@ -381,6 +381,56 @@ START_TEST(test_deep_chain_traversal)
 }
 END_TEST
 
+/* A tree 200 levels deep in which both children of every node on the long path are
+ * interior, over 301 identical triangles (every box the same): each two-level step
+ * of traversal pushes three grandchildren, so a ray through the triangle holds 300
+ * entries at the bottom, more than depth + 1 = 201 (the chain above never needs more
+ * than depth). Per two levels, node P (k triangles) splits into A (k - 2) and B (2);
+ * A into P' (k - 3) and a leaf, B into two leaves. Run under SANITIZE, a stack sized
+ * too small is reported. */
+START_TEST(test_deep_two_level_stack)
+{
+    mesh m; bvh b; char err[256];
+    const uint32_t steps = 100, n = 3 * steps + 1;
+    ck_assert_int_eq(mesh_alloc(&m, n), 0);
+    for (uint32_t i = 0; i < n; i++) {
+        tri t = { v3(0, 0, 0), v3(1, 0, 0), v3(0, 1, 0) };
+        m.tris[i] = t;
+    }
+    mesh_update_centroids(&m);
+    ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
+    uint32_t p = 0;
+    for (uint32_t s = 0; s < steps; s++) {
+        uint32_t k = b.nodes[p].tri_count;
+        uint32_t a = bvh_split_node(&b, &m, p, k - 2);
+        bvh_split_node(&b, &m, a + 1, 1);
+        p = bvh_split_node(&b, &m, a, k - 3);
+    }
+    bvh_finish(&b, &m);
+    ck_assert_uint_eq(b.depth, 2 * steps);
+    ck_assert_uint_eq(b.nodes[p].tri_count, 1);
+    ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
+    /* Rays through the triangle, from both sides, straight and oblique: every box
+     * is entered, every leaf tested; the closest hit is the lowest index. */
+    rng g = rng_seed(21);
+    for (int i = 0; i < 400; i++) {
+        float x = 0.9f * rng_float(&g), y = (0.9f - x) * rng_float(&g);
+        vec3 at = v3(x, y, 0), from = v3(rng_range(&g, -2, 2), rng_range(&g, -2, 2), i % 2 ? 1.0f : -1.0f);
+        if (i % 4 < 2) from = v3(x, y, from.z);                    /* along z, two zero components */
+        ray r = ray_make(from, v3_sub(at, from));
+        ck_assert_uint_eq(ray_unlike_brute(&b, &m, TRI_WATERTIGHT, r), 0);
+        ck_assert_uint_eq(ray_unlike_brute(&b, &m, TRI_MOLLER, r), 0);
+        hit h = hit_none(INFINITY);
+        trav_stats st = { 0, 0 };
+        bvh_intersect(&b, &m, &r, TRI_WATERTIGHT, &h, &st);
+        ck_assert_uint_eq(h.prim, 0);
+        ck_assert_uint_eq(st.tris_tested, n);
+    }
+    ck_assert_uint_eq(bvh_differ_from_brute(&b, &m, TRI_WATERTIGHT, 500, 22), 0);
+    bvh_free(&b); mesh_free(&m);
+}
+END_TEST
+
 /* bvh_finish on a broken tree (a child that points back up, as a buggy builder
  * could leave it) returns, and bvh_validate says what is wrong. */
 START_TEST(test_finish_on_a_cycle_returns)
@@ -449,6 +499,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_subnormal_scene_box_not_culled);
     tcase_add_test(tc, test_traversal_counts_and_order);
     tcase_add_test(tc, test_deep_chain_traversal);
+    tcase_add_test(tc, test_deep_two_level_stack);
     tcase_add_test(tc, test_finish_on_a_cycle_returns);
     tcase_add_test(tc, test_large_blocks_whole_pages);
     tcase_add_test(tc, test_hand_tree_matches_brute);
