@@ -392,12 +392,7 @@ START_TEST(test_deep_two_level_stack)
 {
     mesh m; bvh b; char err[256];
     const uint32_t steps = 100, n = 3 * steps + 1;
-    ck_assert_int_eq(mesh_alloc(&m, n), 0);
-    for (uint32_t i = 0; i < n; i++) {
-        tri t = { v3(0, 0, 0), v3(1, 0, 0), v3(0, 1, 0) };
-        m.tris[i] = t;
-    }
-    mesh_update_centroids(&m);
+    ck_assert_int_eq(gen_identical(&m, n, 1), 0);
     ck_assert_int_eq(bvh_init(&b, &m, err, sizeof err), 0);
     uint32_t p = 0;
     for (uint32_t s = 0; s < steps; s++) {
@@ -414,9 +409,11 @@ START_TEST(test_deep_two_level_stack)
      * is entered, every leaf tested; the closest hit is the lowest index. */
     rng g = rng_seed(21);
     for (int i = 0; i < 400; i++) {
+        const tri *t = &m.tris[0];
         float x = 0.9f * rng_float(&g), y = (0.9f - x) * rng_float(&g);
-        vec3 at = v3(x, y, 0), from = v3(rng_range(&g, -2, 2), rng_range(&g, -2, 2), i % 2 ? 1.0f : -1.0f);
-        if (i % 4 < 2) from = v3(x, y, from.z);                    /* along z, two zero components */
+        vec3 at = v3_add(t->v0, v3_add(v3_scale(v3_sub(t->v1, t->v0), x), v3_scale(v3_sub(t->v2, t->v0), y)));
+        vec3 from = v3(rng_range(&g, -2, 2), rng_range(&g, -2, 2), i % 2 ? 1.0f : -1.0f);
+        if (i % 4 < 2) from = v3(at.x, at.y, from.z);              /* along z, two zero components */
         ray r = ray_make(from, v3_sub(at, from));
         ck_assert_uint_eq(ray_unlike_brute(&b, &m, TRI_WATERTIGHT, r), 0);
         ck_assert_uint_eq(ray_unlike_brute(&b, &m, TRI_MOLLER, r), 0);
