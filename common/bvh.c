@@ -393,8 +393,8 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
     const bvh_node *n = &nodes[0];
     /* An interior root's own box is not tested: its children's boxes lie inside it,
      * so a ray that misses it misses them, and it costs one pair test either way (a
-     * miss counts 3 nodes visited, or 5 where the two-level step below starts). Measured with the prefetch of a
-     * leaf's triangles (below), in 4 alternating runs of bench_04_binning on the
+     * miss counts 3 nodes visited, or 5 where the two-level step below starts).
+     * Measured with the prefetch of a leaf's triangles (below), in 4 alternating runs of bench_04_binning on the
      * bunny and the armadillo: random rays 0.33-0.35x Embree before, 0.35-0.36
      * without this test, 0.35-0.39 with both (8 runs); primary rays unchanged within
      * the runs' spread. A root leaf keeps the test, with the same pad as every
@@ -423,13 +423,12 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
                  * branches that pick the next node come once for two levels: the
                  * step's time goes to predicting them (README, Benchmarks). The same
                  * answers bit for bit (7.08M rays, a throwaway differential program
-                 * over every builder and scene kind); a throwaway loop, 2 alternating
-                 * pairs: random rays +12% to +17% on the four real meshes, the cow
-                 * and random:200000, primary rays +3% to +10% on the bunny, armadillo
-                 * and elephant, +24% on random:200000, unchanged on the dragon, -3% to
-                 * -6% on the cow.
-                 * Doing the same where one child is a leaf (three boxes) was 0-3%
-                 * slower than this. */
+                 * over every builder and scene kind). A throwaway loop, two sets of 2
+                 * alternating pairs: random rays +10% to +21% on the four real
+                 * meshes, the cow and random:200000; primary rays 0 to +10% on the
+                 * bunny, armadillo and elephant, -2% to +6% on the dragon, -3% to -6%
+                 * on the cow, +23% on random:200000. Doing the same where one child
+                 * is a leaf (three boxes) was 0-3% slower than this. */
                 uint32_t g0 = c[0].left_first, g1 = c[1].left_first;
                 for (int k = 0; k < 2; k++) {
                     prefetch_next(nodes, tris, &nodes[g0 + k]);
