@@ -428,7 +428,7 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
                  * meshes, the cow and random:200000; primary rays 0 to +10% on the
                  * bunny, armadillo and elephant, -2% to +6% on the dragon, -3% to -6%
                  * on the cow, +23% on random:200000. Doing the same where one child
-                 * is a leaf (three boxes) was 0-3% slower than this. */
+                 * is a leaf (three boxes) was up to 4% slower than this. */
                 uint32_t g0 = c[0].left_first, g1 = c[1].left_first;
                 for (int k = 0; k < 2; k++) {
                     prefetch_next(nodes, tris, &nodes[g0 + k]);
