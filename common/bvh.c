@@ -221,6 +221,22 @@ static inline int visit_leaf(const bvh *b, const mesh *m, const bvh_node *n, con
 
 typedef struct { uint32_t node; float entry; } stack_entry;
 
+/* A node waiting to be visited, entered at `entry`. */
+static inline void push(stack_entry *stack, uint32_t *sp, uint32_t node, float entry)
+{
+    stack[*sp].node = node;
+    stack[(*sp)++].entry = entry;
+}
+
+/* Put the nearer of a pair of entries (and its node) first. */
+static inline void nearer_first(float d[2], uint32_t node[2])
+{
+    if (d[0] > d[1]) {
+        float t = d[0]; d[0] = d[1]; d[1] = t;
+        uint32_t k = node[0]; node[0] = node[1]; node[1] = k;
+    }
+}
+
 /* Start loading what a child of the pair being tested leads to: its own pair of
  * children, or a leaf's first triangle in the leaf-order copy. */
 static inline void prefetch_next(const bvh_node *nodes, const tri *tris, const bvh_node *c)
@@ -394,8 +410,8 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
     /* An interior root's own box is not tested: its children's boxes lie inside it,
      * so a ray that misses it misses them, and it costs one pair test either way (a
      * miss counts 3 nodes visited, or 5 where the two-level step below starts).
-     * Measured with the prefetch of a leaf's triangles (below), in 4 alternating runs of bench_04_binning on the
-     * bunny and the armadillo: random rays 0.33-0.35x Embree before, 0.35-0.36
+     * Measured with the prefetch of a leaf's triangles (below), in 4 alternating
+     * runs of bench_04_binning on the bunny and the armadillo: random rays 0.33-0.35x Embree before, 0.35-0.36
      * without this test, 0.35-0.39 with both (8 runs); primary rays unchanged within
      * the runs' spread. A root leaf keeps the test, with the same pad as every
      * box: it has no children to cull for it, and may be large (identical
@@ -442,20 +458,20 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
                  * (The one-level steps ordered the pairs by the children's own boxes,
                  * not tested here; the answer does not depend on the order, since
                  * take_hit breaks ties by index, only how soon closer hits cull.) */
-                uint32_t e1 = g0, e2 = g0 + 1, f1 = g1, f2 = g1 + 1;
-                if (e[0] > e[1]) { float t = e[0]; e[0] = e[1]; e[1] = t; e1 = g0 + 1; e2 = g0; }
-                if (f[0] > f[1]) { float t = f[0]; f[0] = f[1]; f[1] = t; f1 = g1 + 1; f2 = g1; }
+                uint32_t en[2] = { g0, g0 + 1 }, fn[2] = { g1, g1 + 1 };
+                nearer_first(e, en);
+                nearer_first(f, fn);
                 if (e[0] > f[0]) {
                     float t0 = e[0], t1 = e[1];
-                    uint32_t u1 = e1, u2 = e2;
-                    e[0] = f[0]; e[1] = f[1]; e1 = f1; e2 = f2;
-                    f[0] = t0; f[1] = t1; f1 = u1; f2 = u2;
+                    uint32_t u0 = en[0], u1 = en[1];
+                    e[0] = f[0]; e[1] = f[1]; en[0] = fn[0]; en[1] = fn[1];
+                    f[0] = t0; f[1] = t1; fn[0] = u0; fn[1] = u1;
                 }
-                if (f[1] != INFINITY) { stack[sp].node = f2; stack[sp++].entry = f[1]; }
-                if (f[0] != INFINITY) { stack[sp].node = f1; stack[sp++].entry = f[0]; }
+                if (f[1] != INFINITY) push(stack, &sp, fn[1], f[1]);
+                if (f[0] != INFINITY) push(stack, &sp, fn[0], f[0]);
                 if (e[0] != INFINITY) {
-                    if (e[1] != INFINITY) { stack[sp].node = e2; stack[sp++].entry = e[1]; }
-                    n = &nodes[e1];
+                    if (e[1] != INFINITY) push(stack, &sp, en[1], e[1]);
+                    n = &nodes[en[0]];
                     continue;
                 }
             } else {
@@ -464,16 +480,12 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
                 prefetch_next(nodes, tris, &c[1]);
                 float d[2];
                 pair_entry(&pr, c, limit, d, scaled);
-                float d1 = d[0], d2 = d[1];
                 visited += 2;
-                uint32_t c1 = left, c2 = left + 1;
-                if (d1 > d2) { float d = d1; d1 = d2; d2 = d; c1 = left + 1; c2 = left; }
-                if (d1 != INFINITY) {
-                    if (d2 != INFINITY) {
-                        stack[sp].node = c2;
-                        stack[sp++].entry = d2;
-                    }
-                    n = &nodes[c1];
+                uint32_t cn[2] = { left, left + 1 };
+                nearer_first(d, cn);
+                if (d[0] != INFINITY) {
+                    if (d[1] != INFINITY) push(stack, &sp, cn[1], d[1]);
+                    n = &nodes[cn[0]];
                     continue;
                 }
             }

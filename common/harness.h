@@ -10,8 +10,9 @@ double now_ms(void);                       /* CLOCK_MONOTONIC, in milliseconds *
 double thread_cpu_ms(void);
 /* The page faults this thread has taken so far (minor and major), or -1 where it
  * cannot tell (not Linux). On the benchmark machine, a VM, a fault of a 4 KB page
- * costs about 9 us: a build that gets its memory back from the system each time
- * pays for it (bench_04_binning prints the count per build). */
+ * costs about 9 us (the elk's build took 0.4 ms more with 40 of them): a build that
+ * gets its memory back from the system each time pays for it (bench_04_binning
+ * prints the count per build). */
 long thread_page_faults(void);
 /* The median of v[0..n-1] (n >= 1); sorts v. */
 double harness_median(double *v, int n);
