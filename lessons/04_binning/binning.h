@@ -174,7 +174,7 @@ typedef struct {
 
 /* --- The steps, for one node ---------------------------------------------------- */
 
-/* Steps 1 and 2 for the root: the prim_refs of triangles from..to-1 of m (and
+/* Steps 1 and 2 for the root (binning_refs.c): the prim_refs of triangles from..to-1 of m (and
  * idx[i] = i), the bounds of their boxes and the bounds of their centroids. */
 void refs_make(const mesh *m, prim_ref *refs, uint32_t *idx, uint32_t from, uint32_t to, box4 *bounds,
                box4 *cbounds);
