@@ -359,6 +359,51 @@ START_TEST(test_driver_bad_options_refused)
 }
 END_TEST
 
+/* --window without a display: refused (status 2) before any scene runs, with no
+ * file written; --frames without --window too. The display's variables are put
+ * back afterwards: unforked (CK_FORK=no), the next test shares the environment. */
+START_TEST(test_driver_window_without_display_refused)
+{
+    char *dpy = getenv("DISPLAY") ? strdup(getenv("DISPLAY")) : NULL;
+    char *way = getenv("WAYLAND_DISPLAY") ? strdup(getenv("WAYLAND_DISPLAY")) : NULL;
+    unsetenv("DISPLAY");
+    unsetenv("WAYLAND_DISPLAY");
+    int rc = RUN("sphere:200", "--window", "--out", dir);
+    if (dpy) setenv("DISPLAY", dpy, 1);
+    if (way) setenv("WAYLAND_DISPLAY", way, 1);
+    free(dpy);
+    free(way);
+    ck_assert_int_eq(rc, 2);
+    driver_opts = pristine;          /* the refused run left --window set */
+    ck_assert_int_eq(RUN("sphere:200", "--frames", "1", "--out", dir), 2);
+    ck_assert_int_eq(scenes_run, 0);
+    ck_assert_int_eq(count_files(""), 0);
+}
+END_TEST
+
+/* Under a display (CI runs the suites under xvfb-run): --window --frames N runs the
+ * scene, shows it for N frames and returns 0. The window shows the pictures, so
+ * none is written unless --offscreen asks for them too; the CSV and the plot are. */
+START_TEST(test_driver_window_draws_frames)
+{
+    const char *dpy = getenv("DISPLAY");
+    if (!dpy || !*dpy) {
+        fprintf(stderr, "note: DISPLAY is not set; the driver's window test is skipped (run under xvfb-run)\n");
+        return;
+    }
+    ck_assert_int_eq(RUN("sphere:200", "--window", "--frames", "2", "--out", dir), 0);
+    ck_assert_int_eq(scenes_run, 1);
+    ck_assert_int_eq(csv_lines(""), 3);
+    static const char *const pictures[] = { ID "_shaded.png", ID "_heat.png", ID "_heat_tris.png", ID "_boxes.png" };
+    for (size_t k = 0; k < 4; k++) ck_assert_msg(!exists(in_dir(pictures[k])), "%s was written", pictures[k]);
+    ck_assert(exists(in_dir(ID "_sah_vs_build.dat")));
+    driver_opts = pristine;
+    ck_assert_int_eq(RUN("sphere:200", "--window", "--frames", "1", "--offscreen", "--out", dir), 0);
+    ck_assert_int_eq(scenes_run, 2);
+    for (size_t k = 0; k < 4; k++) ck_assert_msg(exists(in_dir(pictures[k])), "%s was not written", pictures[k]);
+}
+END_TEST
+
 TCase *tcase_driver(void)
 {
     TCase *tc = tcase_create("driver");
@@ -375,5 +420,7 @@ TCase *tcase_driver(void)
     tcase_add_test(tc, test_driver_suffixed_tags_never_collide);
     tcase_add_test(tc, test_driver_sah_ratio_when_the_best_costs_nothing);
     tcase_add_test(tc, test_driver_bad_options_refused);
+    tcase_add_test(tc, test_driver_window_without_display_refused);
+    tcase_add_test(tc, test_driver_window_draws_frames);
     return tc;
 }
