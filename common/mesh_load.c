@@ -336,13 +336,34 @@ static char *obj_next_content(reader *r)
         if (!(last = next_line(r))) break;                /* a backslash at the end of the file */
     }
     if (s) { r->joined = r->line - first; r->line = first; }
-    return s;
+    return s ? skip_blank(s) : NULL;     /* a line of only a backslash leaves blanks first */
+}
+
+/* The statements of the OBJ format that carry nothing a triangle mesh needs
+ * (free-form geometry, grouping, display and rendering attributes). */
+static int obj_other_statement(const char *s)
+{
+    static const char *const known[] = { "vt", "vn", "vp", "l", "p", "g", "o", "s", "mg", "usemtl", "mtllib",
+                                         "cstype", "deg", "bmat", "step", "curv", "curv2", "surf", "parm", "trim",
+                                         "hole", "scrv", "sp", "end", "con", "maplib", "usemap", "lod",
+                                         "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "c_interp",
+                                         "d_interp", "call", "csh", NULL };
+    int n = tok_len(s);
+    for (const char *const *k = known; *k; k++)
+        if ((int)strlen(*k) == n && memcmp(s, *k, (size_t)n) == 0) return 1;
+    return 0;
 }
 
 static int parse_obj(reader *r, work *w)
 {
     char *s;
+    long unknown_line = 0;          /* the first statement that is not OBJ's */
+    char unknown[41] = "";
     while ((s = obj_next_content(r))) {
+        /* "f1 2 3", "v0.5 ...": a keyword run into its first number would otherwise be
+         * skipped as an unknown statement, and the face or vertex lost. */
+        if ((s[0] == 'v' || s[0] == 'f') && (isdigit((unsigned char)s[1]) || (s[1] && strchr("+-.", s[1]))))
+            return load_fail(r, "bad statement '%.*s' (a blank is needed after '%c')", tok_len(s), s, s[0]);
         if (s[0] == 'v' && (is_blank((unsigned char)s[1]) || !s[1])) {
             if (w->verts.n >= UINT32_MAX) return load_fail(r, "too many vertices");
             vec3 *v = load_array_push(r, &w->verts);
@@ -356,7 +377,16 @@ static int parse_obj(reader *r, work *w)
             }
         } else if (s[0] == 'f' && (is_blank((unsigned char)s[1]) || !s[1])) {
             if (obj_face(r, s + 1, w)) return -1;
+        } else if (!unknown_line && !obj_other_statement(s)) {
+            unknown_line = r->line;
+            snprintf(unknown, sizeof unknown, "%.*s", tok_len(s), s);
         }   /* vt, vn, g, o, s, usemtl, mtllib, l, p, ...: nothing we need */
+    }
+    /* Statements an OBJ file may skip, but not one of them a vertex: most likely not
+     * an OBJ file at all (an STL or OFF file named .obj, or V and F in capitals). */
+    if (w->verts.n == 0 && unknown_line) {
+        r->line = unknown_line;
+        return load_fail(r, "no vertex ('v' statement) in the file, and '%s' is no OBJ statement", unknown);
     }
     /* Every face has been read: check forward references against the final count. */
     size_t nv = w->verts.n;
@@ -431,6 +461,7 @@ static int parse_off_layout(reader *r, work *w, int free_form)
     if (load_array_reserve(r, &w->verts, (size_t)nv < left / 6 ? (size_t)nv : left / 6 + 1)) return -1;
     if (load_array_reserve(r, &w->tris, (unsigned long long)nf < left / 8 ? (size_t)nf : left / 8 + 1))
         return -1;
+    int extras_first = -1;
     for (long long i = 0; i < nv; i++) {
         vec3 *v = load_array_push(r, &w->verts);
         if (!v) return -1;
@@ -439,9 +470,24 @@ static int parse_off_layout(reader *r, work *w, int free_form)
             s = k == 0 && !free_form ? load_next_content(r) : off_more(r, s, free_form);
             if (!s) return load_fail_eof(r, "file ends after %lld of %lld vertices", i, nv);
             if (load_parse_float(r, &s, c[k], "coordinate")) return -1;
-        }   /* line layout: colours, normals etc. ignored */
+        }
+        if (free_form) continue;
+        /* Line layout: what follows x y z (normals, colours, texture coordinates) is
+         * ignored, but must be numbers, as many on every vertex line. A header that
+         * counts one vertex too many would otherwise read the first face line as a
+         * vertex ("3 0 1 2": the vertex 3 0 1), and the mesh would come out wrong. */
+        int extras = 0;
+        for (s = skip_blank(s); *s; s = skip_blank(s), extras++) {
+            float ignored;
+            if (load_parse_float(r, &s, &ignored, "value after a vertex's x y z")) return -1;
+        }
+        if (extras_first < 0) extras_first = extras;
+        if (extras != extras_first)
+            return load_fail(r, "%d value%s after x y z, where the first vertex has %d (does the header count "
+                             "%lld vertices right?)", extras, extras == 1 ? "" : "s", extras_first, nv);
     }
     if (free_form && *skip_blank(s)) return load_fail(r, "more numbers after the %lld vertices", nv);
+    w->off_faces = 1;         /* the vertices read in this layout (see mesh_load_off) */
     const vec3 *V = w->verts.data;
     for (long long f = 0; f < nf; f++) {
         if (!(s = load_next_content(r)))
@@ -463,7 +509,16 @@ static int parse_off_layout(reader *r, work *w, int free_form)
                 t->v0 = V[first]; t->v1 = V[prev]; t->v2 = V[i];
             }
             prev = i;
-        }   /* anything after the indices is a face colour: ignored */
+        }
+        /* After the indices, a colour may follow, ignored: a colormap index, RGB or
+         * RGBA. */
+        int extras = 0;
+        for (s = skip_blank(s); *s; s = skip_blank(s), extras++) {
+            float ignored;
+            if (extras == 4)
+                return load_fail(r, "more than 4 values after face %lld's indices (a colour has at most 4)", f + 1);
+            if (load_parse_float(r, &s, &ignored, "value of a face's colour")) return -1;
+        }
     }
     if (load_next_content(r)) return load_fail(r, "more data after the %lld faces the header declares", nf);
     return 0;
@@ -497,12 +552,12 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
 {
     reader r;
     work w = { { NULL, 0, 0, sizeof(tri) }, { NULL, 0, 0, sizeof(vec3) },
-               { NULL, 0, 0, sizeof(itri) }, { NULL, 0, 0, sizeof(fref) } };
+               { NULL, 0, 0, sizeof(itri) }, { NULL, 0, 0, sizeof(fref) }, 0 };
     memset(m, 0, sizeof *m);
     if (err && errlen) err[0] = '\0';
     int rc = binary ? read_file(&r, path, err, errlen, "ply") : open_reader(&r, path, err, errlen);
     if (parse_failed) *parse_failed = 0;
-    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = 1;
+    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = w.off_faces ? 2 : 1;
     if (rc == 0 && w.tris.n > 0) {
         tri *t = realloc(w.tris.data, w.tris.n * sizeof *t);   /* give back the slack */
         if (t) w.tris.data = t;
@@ -523,16 +578,19 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
 }
 
 int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return load(path, m, err, errlen, parse_obj, NULL, 0); }
-/* One vertex or face per line first. When that layout does not parse, the free-form
- * one; if that fails too, the first attempt's error is reported (the free form's
- * own messages are never shown). The usual layout is far the likelier intent, and
- * its error names the line where a damaged line-layout file goes wrong, where the
- * free form may run on past it. */
+/* One vertex or face per line first. When that layout does not read the vertices,
+ * the free-form one; if that fails too, the first attempt's error is reported (the
+ * free form's own messages are never shown). The usual layout is far the likelier
+ * intent, and its error names the line where a damaged line-layout file goes wrong,
+ * where the free form may run on past it. A file whose vertices read one per line
+ * is taken to be in that layout: an error in its faces is reported as it is (a face
+ * line with fewer indices than its size says would otherwise take the next line's
+ * first number in free form, and load a wrong mesh). */
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen)
 {
     int parse_failed;
     if (load(path, m, err, errlen, parse_off_lines, &parse_failed, 0) == 0) return 0;
-    if (!parse_failed || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0) return -1;
+    if (parse_failed != 1 || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0) return -1;
     if (err && errlen) err[0] = '\0';
     return 0;
 }

@@ -140,6 +140,7 @@ static int ply_end_element(ply *p)
 {
     if (!p->elems.n) return 0;
     const ply_elem *e = (const ply_elem *)p->elems.data + p->elems.n - 1;
+    if (e->count == 0) return 0;        /* none of them to read: nothing is missing */
     reader *r = p->r;
     long here = r->line;
     r->line = e->line;
@@ -265,7 +266,9 @@ static int ply_face_start(ply *p, long long n, int type)
 {
     if (p->at->kind == 't') {
         p->strip_len = 0;
-        /* -1 in an unsigned type is its largest value (an ASCII body may write either). */
+        /* -1 in an unsigned type is its largest value (an ASCII body may write either),
+         * so a strip of ushort indices cannot name vertex 65535, nor one of uchar
+         * vertex 255: writers put -1 there, and it reads as a restart. */
         p->restart = PLY_TYPE[type].lo < 0 ? -1 : PLY_TYPE[type].hi;
         return 0;
     }

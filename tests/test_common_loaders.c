@@ -152,6 +152,26 @@ START_TEST(obj_crlf_tabs_no_final_newline)
 }
 END_TEST
 
+/* Statements of no OBJ kind and not one vertex: not an OBJ file (an ASCII STL or an
+ * OFF file named .obj, or capital V and F), refused at the first such statement,
+ * where it would have loaded as an empty mesh. A keyword run into its number is
+ * refused too, where the face or vertex would have been skipped. OBJ's own other
+ * statements without vertices are an empty mesh. */
+START_TEST(obj_not_an_obj_file)
+{
+    fail_text("stl.obj", "solid cube\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n", ":1:",
+              "no vertex ('v' statement) in the file, and 'solid' is no OBJ statement");
+    fail_text("caps.obj", "# exported\nV 0 0 0\nV 1 0 0\nV 0 1 0\nF 1 2 3\n", ":2:", "'V' is no OBJ statement");
+    fail_text("off.obj", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", ":1:", "'OFF' is no OBJ statement");
+    fail_text("glued.obj", TRI_VERTS "f1 2 3\n", ":4:", "bad statement 'f1' (a blank is needed after 'f')");
+    fail_text("gluedv.obj", "v 0 0 0\nv-1 0 0\n", ":2:", "bad statement 'v-1'");
+    mesh m = load_ok("groups.obj", "mtllib a.mtl\no Cube\ng side\nusemtl red\ns off\n", 0);
+    /* Unknown statements beside vertices are skipped, as the format asks. */
+    m = load_ok("extra.obj", TRI_VERTS "frobnicate 1 2\nf 1 2 3\n", 1);
+    mesh_free(&m);
+}
+END_TEST
+
 START_TEST(obj_empty_is_valid)
 {
     mesh m = load_ok("empty.obj", "", 0);
@@ -334,6 +354,11 @@ START_TEST(obj_line_continuation)
     fail_text("contfwd.obj", TRI_VERTS "f 1 \\\n2 \\\n9\n", ":4:", "out of range");
     fail_text("contafter.obj", TRI_VERTS "f 1 \\\n2 \\\n3\nf 1 2 x\n", ":7:", "bad vertex index");
     fail_text("contshort.obj", TRI_VERTS "f 1 2 \\\n\n", ":4:", "2 vertices");
+    /* A line of only a backslash joins the next statement to nothing: that statement
+     * is still read (it was once skipped, keyword and all). */
+    m = load_ok("contalone.obj", "v 0 0 0\nv 1 0 0\n\\\nv 0 1 0\n\\\nf 1 2 3\n", 1);
+    ck_assert(vec_eq(m.tris[0].v2, 0, 1, 0));
+    mesh_free(&m);
 }
 END_TEST
 
@@ -435,10 +460,10 @@ START_TEST(off_free_form)
     ck_assert(vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 0, 1, 0));
     mesh_free(&m);
     /* When neither layout reads, the error is the line layout's. */
-    fail_text("neither.off", "OFF\n4 1 0\n0 0 0 1 0 0\n0 1 0\n", ":4:", "after 2 of 4 vertices");
-    fail_text("leftover.off", "OFF\n2 1 0\n0 0 0 1 0 0 7\n3 0 1 1\n", ":4:", "after 0 of 1 faces");
+    fail_text("neither.off", "OFF\n4 1 0\n0 0 0 1 0 0\n0 1 0\n", ":4:", "0 values after x y z, where the first vertex has 3");
+    fail_text("leftover.off", "OFF\n2 1 0\n0 0 0 1 0 0 7\n3 0 1 1\n", ":4:", "1 value after x y z, where the first vertex has 4");
     /* Free form is plain OFF only: a colour's length is not known. */
-    fail_text("cfree.off", "COFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0 1 2\n", ":5:", "after 0 of 1 faces");
+    fail_text("cfree.off", "COFF\n3 1 0\n0 0 0 1 0 0\n0 1 0\n3 0 1 2\n", ":4:", "0 values after x y z, where the first vertex has 3");
 }
 END_TEST
 
@@ -506,6 +531,36 @@ START_TEST(off_bad_faces)
 #undef OFF_FACE
     fail_text("more.off", "OFF\n4 1 0\n" TETRA_VERTS "3 0 1 2\n\n3 0 1 3\n", ":9:", "more data");
     fail_text("noverts.off", "OFF\n0 1 0\n3 0 1 2\n", ":3:", "out of range");
+}
+END_TEST
+
+/* A header count that does not match the lines: the extra line is read as a vertex
+ * or a face in the wrong section, and must not make a wrong mesh. What follows a
+ * vertex's x y z, or a face's indices, must be numbers (as many after every vertex;
+ * at most 4 after a face, a colour). */
+START_TEST(off_counts_unlike_the_lines)
+{
+    /* 5 vertices declared, 4 given: the face line "3 0 1 2" would be the fifth. */
+    fail_text("onemore.off", "OFF\n5 1 0\n" TETRA_VERTS "3 0 1 2\n3 1 3 2\n", ":7:",
+              "1 value after x y z, where the first vertex has 0 (does the header count 5 vertices right?)");
+    /* Two vertices on the first line, one on the others: neither layout reads it. */
+    fail_text("misread.off", "OFF\n4 1 0\n0 0 0 1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n", ":4:",
+              "0 values after x y z, where the first vertex has 3");
+    /* A face of size 4 with 3 indices: the free form would take the next line's "3". */
+    fail_text("facesize.off", "OFF\n4 2 0\n" TETRA_VERTS "4 0 1 2\n3 1 3 2\n3 0 1 2\n", ":7:",
+              "missing vertex index");
+    fail_text("garbage.off", "OFF\n3 1 0\n0 0 0 garbage\n1 0 0 7\n0 1 0 7\n3 0 1 2\n", ":3:",
+              "bad value after a vertex's x y z 'garbage'");
+    fail_text("nanextra.off", "COFF\n3 1 0\n0 0 0 1 1 1\n1 0 0 nan 1 1\n0 1 0 1 1 1\n3 0 1 2\n", ":4:",
+              "value after a vertex's x y z 'nan' is not a finite float");
+    fail_text("facetext.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 hello\n", ":6:",
+              "bad value of a face's colour 'hello'");
+    fail_text("face5.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 1 1 1 1 1\n", ":6:",
+              "more than 4 values after face 1's indices");
+    /* Colours that are numbers, after vertices and faces, still load. */
+    mesh m = load_ok("colours.off", "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n"
+                     "3 0 1 2 0.5 0.5 0.5 1\n", 1);
+    mesh_free(&m);
 }
 END_TEST
 
@@ -904,8 +959,12 @@ START_TEST(ply_tristrips)
               "property float z\nelement tristrips 1\nproperty int vertex_indices\nend_header\n", ":8:",
               "a number, not a list");
     fail_text("nolist.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
-              "property float z\nelement tristrips 0\nproperty int other\nend_header\n", ":7:",
+              "property float z\nelement tristrips 1\nproperty int other\nend_header\n5\n", ":7:",
               "the tristrips element has no vertex_indices");
+    /* With none of them, an element needs no list (nor x y z): an empty mesh. */
+    mesh m = load_ok("nothing.ply", "ply\nformat ascii 1.0\nelement vertex 0\nelement face 0\n"
+                     "element tristrips 0\nproperty int other\nend_header\n", 0);
+    mesh_free(&m);
 }
 END_TEST
 
@@ -1385,6 +1444,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, obj_quad_and_pentagon_fans);
     tcase_add_test(tc, obj_comments_and_ignored_records);
     tcase_add_test(tc, obj_crlf_tabs_no_final_newline);
+    tcase_add_test(tc, obj_not_an_obj_file);
     tcase_add_test(tc, obj_empty_is_valid);
     tcase_add_test(tc, obj_forward_references);
     tcase_add_test(tc, obj_long_lines);
@@ -1411,6 +1471,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, off_huge_counts);
     tcase_add_test(tc, off_bad_faces);
     tcase_add_test(tc, off_bad_vertices);
+    tcase_add_test(tc, off_counts_unlike_the_lines);
     tcase_add_test(tc, off_many_triangles);
     tcase_add_test(tc, tri_basic);
     tcase_add_test(tc, tri_bad_lines);

@@ -576,6 +576,35 @@ START_TEST(test_scene_file_valid)
 }
 END_TEST
 
+/* A scene file is text as the mesh files are: a UTF-8 BOM is skipped, and CR alone
+ * (classic Mac OS) ends a line, with the line numbers of errors counted so. */
+START_TEST(test_scene_file_bom_and_cr)
+{
+    write_temp_text("bq.tri", "0 0 0 1 0 0 0 1 0\n");
+    char err[512];
+    scene s;
+    const char *p = write_temp_text("bom.scene", "\xEF\xBB\xBFmesh bq.tri\ncamera eye 0 0 5 target 0 0 0\n");
+    ck_assert_msg(scene_load(p, &s, err, sizeof err) == 0, "%s", err);
+    ck_assert_uint_eq(s.mesh.count, 1);
+    ck_assert_int_eq(s.has_camera, 1);
+    scene_free(&s);
+    p = write_temp_text("cr.scene", "# old Mac\rmesh bq.tri\r\rcamera eye 0 0 5 target 0 0 0 fov 30\r");
+    ck_assert_msg(scene_load(p, &s, err, sizeof err) == 0, "%s", err);
+    ck_assert_uint_eq(s.mesh.count, 1);
+    ck_assert(s.cam.fov_deg == 30.0f);
+    scene_free(&s);
+    p = write_temp_text("crbad.scene", "mesh bq.tri\r\rcamera eye 0 0 5\r");
+    ck_assert_int_eq(scene_load(p, &s, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, "crbad.scene:3: ") != NULL, "%s", err);
+    p = write_temp_text("crlf.scene", "mesh bq.tri\r\n\r\r\ncamera eye 0 0 5\r\n");
+    ck_assert_int_eq(scene_load(p, &s, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, "crlf.scene:3: ") != NULL, "%s", err);
+    p = write_temp_text("empty.scene", "");
+    ck_assert_int_eq(scene_load(p, &s, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, "no mesh record") != NULL, "%s", err);
+}
+END_TEST
+
 /* Relative paths are relative to the scene file, not to the working directory. */
 START_TEST(test_scene_file_relative)
 {
@@ -765,6 +794,7 @@ TCase *tcase_scene(void)
     tcase_add_test(tc, test_spec_name_truncated);
     tcase_add_test(tc, test_spec_mesh_file);
     tcase_add_test(tc, test_scene_file_valid);
+    tcase_add_test(tc, test_scene_file_bom_and_cr);
     tcase_add_test(tc, test_scene_file_relative);
     tcase_add_test(tc, test_scene_file_errors);
     tcase_add_test(tc, test_cached_missing);
