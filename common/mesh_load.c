@@ -142,14 +142,13 @@ char *load_check_text(reader *r, char *from, long line)
     return NULL;
 }
 
-/* Read a text mesh file whole and refuse binary data (NUL or other control bytes). */
-static int open_reader(reader *r, const char *path, char *err, size_t errlen)
+int load_open_text(reader *r, const char *path, char *err, size_t errlen)
 {
     if (read_file(r, path, err, errlen, NULL)) return -1;
     const char *bad = load_check_text(r, r->buf, 1);
     if (bad)
-        return *bad == 0 ? load_fail(r, "binary file (NUL byte), not a text mesh")
-                         : load_fail(r, "binary file (control byte 0x%02x), not a text mesh", (unsigned char)*bad);
+        return *bad == 0 ? load_fail(r, "binary file (NUL byte), not text")
+                         : load_fail(r, "binary file (control byte 0x%02x), not text", (unsigned char)*bad);
     if (r->end - r->buf >= 3 && memcmp(r->buf, "\xEF\xBB\xBF", 3) == 0) r->next += 3;   /* UTF-8 BOM */
     return 0;
 }
@@ -555,7 +554,7 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
                { NULL, 0, 0, sizeof(itri) }, { NULL, 0, 0, sizeof(fref) }, 0 };
     memset(m, 0, sizeof *m);
     if (err && errlen) err[0] = '\0';
-    int rc = binary ? read_file(&r, path, err, errlen, "ply") : open_reader(&r, path, err, errlen);
+    int rc = binary ? read_file(&r, path, err, errlen, "ply") : load_open_text(&r, path, err, errlen);
     if (parse_failed) *parse_failed = 0;
     if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = w.off_faces ? 2 : 1;
     if (rc == 0 && w.tris.n > 0) {

@@ -1,7 +1,7 @@
-/* mesh_load.h - what the loaders share (mesh_load.c, mesh_load_ply.c): the reader
- * over a whole file in memory, growing arrays, and the number parsers, so that every
- * format rejects bad input the same way and names FILE:LINE alike. Private to the
- * loaders; the rest of the program includes mesh.h. */
+/* mesh_load.h - what the loaders share (mesh_load.c, mesh_load_ply.c, and scene.c
+ * for .scene files): the reader over a whole file in memory, growing arrays, and the
+ * number parsers, so that every format rejects bad input the same way and names
+ * FILE:LINE alike. Private to the loaders; the rest of the program includes mesh.h. */
 #ifndef PBVH_MESH_LOAD_H
 #define PBVH_MESH_LOAD_H
 
@@ -41,6 +41,10 @@ int load_array_reserve(reader *r, array *a, size_t want);
 void *load_array_push(reader *r, array *a);
 /* Make [from, r->end) text for the line parsers; the first control byte, or NULL. */
 char *load_check_text(reader *r, char *from, long line);
+/* A whole text file into *r (free r->buf afterwards, whatever the result): every
+ * line end (LF, CRLF or CR) made an LF, a UTF-8 BOM skipped, binary data (NUL or
+ * another control byte) refused with its line. */
+int load_open_text(reader *r, const char *path, char *err, size_t errlen);
 /* The next line that is not blank or a comment, from its first token; NULL at end. */
 char *load_next_content(reader *r);
 /* One finite float, a whole token, at *p; advances past it. */

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include "scene.h"
+#include "mesh_load.h"
 
 #ifndef PBVH_ROOT
 #define PBVH_ROOT "."
@@ -352,67 +353,19 @@ static int load_scene_mesh(const char *file, long line, const char *spec, mesh *
     return -1;
 }
 
-/* A .scene file as a stream of LF-ended lines, read as the mesh loaders read text:
- * a UTF-8 BOM dropped, a CR that ends a line by itself (classic Mac OS) made an LF,
- * CRs before an LF left as blanks. A scene file is a few lines: more than 1 MB is
- * not one. *buf holds the text, for the caller to free after the stream. */
-#define SCENE_FILE_MAX ((size_t)1 << 20)
-static FILE *open_scene_text(const char *file, char **buf, char *err, size_t errlen)
-{
-    *buf = NULL;
-    FILE *f = fopen(file, "rb");
-    if (!f) {
-        set_err(err, errlen, "%s: %s", file, strerror(errno));
-        return NULL;
-    }
-    char *b = malloc(SCENE_FILE_MAX + 2);
-    size_t len = b ? fread(b, 1, SCENE_FILE_MAX + 1, f) : 0;
-    int bad = ferror(f);
-    fclose(f);
-    if (!b || bad || len > SCENE_FILE_MAX) {
-        set_err(err, errlen, "%s: %s", file, !b ? "out of memory" : bad ? "read error" : "larger than 1 MB: not a scene file");
-        free(b);
-        return NULL;
-    }
-    b[len] = '\0';
-    char *text = b;
-    if (len >= 3 && memcmp(b, "\xEF\xBB\xBF", 3) == 0) text += 3, len -= 3;
-    for (size_t i = 0; i < len; i++) {
-        if (text[i] != '\r') continue;
-        size_t e = i;
-        while (e + 1 < len && text[e + 1] == '\r') e++;
-        if (e + 1 < len && text[e + 1] == '\n') i = e;          /* CRs of a CRLF: blanks */
-        else { for (size_t k = i; k <= e; k++) text[k] = '\n'; i = e; }
-    }
-    if (len == 0) text[len++] = '\n';       /* fmemopen wants at least one byte */
-    f = fmemopen(text, len, "r");
-    if (!f) {
-        set_err(err, errlen, "%s: %s", file, strerror(errno));
-        free(b);
-        return NULL;
-    }
-    *buf = b;
-    return f;
-}
-
 /* Read a .scene file: check every record first, then load its mesh. */
 static int load_scene_file(const char *file, scene *s, char *err, size_t errlen)
 {
-    char *text;
-    FILE *f = open_scene_text(file, &text, err, errlen);
-    if (!f) return -1;
-    char *line = NULL, *mesh_spec = NULL;
-    size_t cap = 0;
-    ssize_t len;
-    long lineno = 0, mesh_line = 0, camera_line = 0;
+    /* Read as the mesh loaders read text: LF, CRLF or CR line ends, a BOM, and
+     * binary data refused with its line. */
+    reader r;
+    char *line, *mesh_spec = NULL;
+    long lineno, mesh_line = 0, camera_line = 0;
     int rc = -1;
     char why[256];
-    while ((len = getline(&line, &cap, f)) != -1) {
-        lineno++;
-        if ((size_t)len != strlen(line)) {
-            set_err(err, errlen, "%s:%ld: NUL byte in the line", file, lineno);
-            goto done;
-        }
+    if (load_open_text(&r, file, err, errlen) != 0) goto done;
+    while ((line = load_next_content(&r))) {
+        lineno = r.line;
         char *tok[MAX_TOKENS];
         int n = tokenize(line, tok);
         if (n == 0) continue;
@@ -455,20 +408,14 @@ static int load_scene_file(const char *file, scene *s, char *err, size_t errlen)
             goto done;
         }
     }
-    if (ferror(f)) {
-        set_err(err, errlen, "%s:%ld: read error", file, lineno + 1);
-        goto done;
-    }
     if (!mesh_spec) {
         set_err(err, errlen, "%s: no mesh record", file);
         goto done;
     }
     rc = load_scene_mesh(file, mesh_line, mesh_spec, &s->mesh, err, errlen);
 done:
-    free(line);
+    free(r.buf);
     free(mesh_spec);
-    fclose(f);
-    free(text);
     return rc;
 }
 
