@@ -392,10 +392,19 @@ static inline float box_pad(const bvh *b, const ray *r)
 TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test test, hit *h,
                              int any, trav_stats *stats, int scaled)
 {
+    /* The empty tree (and a bvh a refused build left zeroed) has nothing to visit;
+     * its root counts as visited. */
+    if (b->tri_count == 0) {
+        if (stats) stats->nodes_visited += 1;
+        return 0;
+    }
+    /* Before bvh_finish, depth 0 means "not known" in a tree of more than one node:
+     * then the worst case, a chain, of depth (nodes_used - 1) / 2. */
+    size_t need = b->depth > 0 || b->nodes_used <= 1 ? 2 * (size_t)b->depth + 2 : (size_t)b->nodes_used + 1;
     stack_entry local[LOCAL_STACK];
     stack_entry *stack = local;
-    if (2 * (size_t)b->depth + 2 > LOCAL_STACK) {
-        stack = malloc((2 * (size_t)b->depth + 2) * sizeof *stack);
+    if (need > LOCAL_STACK) {
+        stack = malloc(need * sizeof *stack);
         if (!stack) { fprintf(stderr, "out of memory for a traversal stack\n"); abort(); }
     }
     const bvh_node *nodes = b->nodes;
@@ -416,9 +425,8 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
      * the runs' spread. A root leaf keeps the test, with the same pad as every
      * box: it has no children to cull for it, and may be large (identical
      * centroids make one of any size; without the test identical:20000 rendered at
-     * half speed). The empty mesh's root has tri_count 0, which would read as an
-     * interior node: it is left at once. */
-    if (b->tri_count == 0) goto done;
+     * half speed). (The empty mesh's root, of tri_count 0, which would read as an
+     * interior node, was left above.) */
     if (n->tri_count > 0 && ray_box_entry_pad(r, n->bmin, n->bmax, limit, pad) == INFINITY) goto done;
     for (;;) {
         if (n->tri_count > 0) {

@@ -93,7 +93,8 @@ static inline void node_set_box(bvh_node *n, aabb a)
 /* --- Traversal ----------------------------------------------------------- */
 
 /* Closest hit along r within (RAY_TMIN, h->t]: nearest child first, iterative, with
- * a stack sized from the depth; two levels at a step where both children are
+ * a stack sized from the depth (before bvh_finish, with depth still 0, from the node
+ * count: slower, but any valid tree traces); two levels at a step where both children are
  * interior (their four children are tested, not their own boxes); every box grown by
  * a small pad (bvh.c, box_pad), so that a hit the triangle test accepts just outside
  * its box is not culled with the box. Updates h; stats may be NULL. */

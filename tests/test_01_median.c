@@ -1,6 +1,8 @@
 /* test_01_median.c - lesson 01: both median builders give valid trees whose hits
  * equal brute force, with small leaves, on every kind of scene. */
+#include <stdlib.h>
 #include <string.h>
+#include "common/brute.h"
 #include "common/scene.h"
 #include "lessons/01_median/median.h"
 #include "test_util.h"
@@ -100,6 +102,81 @@ START_TEST(test_select_by_centroid)
 }
 END_TEST
 
+/* Triangles around a ring, in order: their centroids rise along x and then fall (an
+ * "organ pipe"). Plain median-of-three quickselect took 1,158 rounds for the median
+ * of 20,000 of them; the selection stays within its bound of 4 log2(n) + 9 rounds
+ * (introselect), and still finds the median. The object-median build over them is
+ * a valid tree with every leaf below the largest. */
+START_TEST(test_select_bounded_on_organ_pipe)
+{
+    const uint32_t n = 20000;
+    mesh m;
+    ck_assert_int_eq(mesh_alloc(&m, n), 0);
+    for (uint32_t i = 0; i < n; i++) {
+        float x = (float)(i < n / 2 ? i : n - i);
+        m.tris[i].v0 = v3(x, 0.0f, 0.0f); m.tris[i].v1 = v3(x + 0.5f, 0.0f, 0.0f); m.tris[i].v2 = v3(x, 0.5f, 0.0f);
+    }
+    mesh_update_centroids(&m);
+    uint32_t *idx = malloc(n * sizeof *idx);
+    ck_assert_ptr_nonnull(idx);
+    for (uint32_t i = 0; i < n; i++) idx[i] = i;
+    uint32_t rounds = select_by_centroid(idx, &m, 0, n, n / 2);
+    ck_assert_msg(rounds <= 4 * 14 + 9, "%u rounds", rounds);     /* log2(20000) = 14.3 */
+    for (uint32_t i = 0; i < n; i++)
+        ck_assert(i < n / 2 ? !centroid_less(&m, 0, idx[n / 2], idx[i]) : !centroid_less(&m, 0, idx[i], idx[n / 2]));
+    free(idx);
+    bvh b;
+    char err[256];
+    ck_assert_int_eq(build_median(&b, &m, &median, err, sizeof err), 0);
+    ck_assert_msg(bvh_validate(&b, &m, err, sizeof err) == 0, "%s", err);
+    bvh_free(&b);
+    mesh_free(&m);
+}
+END_TEST
+
+/* A tree may be traced before bvh_finish (through tri_idx, its depth not known yet:
+ * 0). Triangles of sizes 0.49^k make the midpoint build a chain deeper than the
+ * traversal's local stack (63 levels): its stack must then come from the node count
+ * (a review's case: it overflowed the local one, a crash). The same hits before and
+ * after bvh_finish, and as brute force. NULL options are the defaults. */
+START_TEST(test_deep_tree_traced_before_finish)
+{
+    const uint32_t n = 140;
+    mesh m;
+    ck_assert_int_eq(mesh_alloc(&m, n), 0);
+    float s = 1.0f;
+    for (uint32_t i = 0; i < n; i++, s *= 0.49f) {
+        m.tris[i].v0 = v3(0.0f, 0.0f, 0.0f); m.tris[i].v1 = v3(s, 0.0f, 0.0f); m.tris[i].v2 = v3(0.0f, s, s);
+    }
+    mesh_update_centroids(&m);
+    bvh b;
+    char err[256];
+    ck_assert_int_eq(build_median(&b, &m, NULL, err, sizeof err), 0);
+    ck_assert_uint_eq(b.depth, 0);
+    ray rays[3] = { ray_make(v3(-1.0f, 1e-38f, 1e-38f), v3(1.0f, 0.0f, 0.0f)),
+                    ray_make(v3(1e-30f, 1e-30f, -1.0f), v3(0.0f, 0.0f, 1.0f)),
+                    ray_make(v3(0.1f, 0.1f, -1.0f), v3(0.0f, 0.0f, 1.0f)) };
+    hit before[3];
+    for (int k = 0; k < 3; k++) {
+        hit want = hit_none(INFINITY);
+        brute_intersect(&m, &rays[k], TRI_WATERTIGHT, &want);
+        before[k] = hit_none(INFINITY);
+        bvh_intersect(&b, &m, &rays[k], TRI_WATERTIGHT, &before[k], NULL);
+        ck_assert_msg(before[k].prim == want.prim && before[k].t == want.t, "ray %d: prim %u, brute force %u", k,
+                      before[k].prim, want.prim);
+    }
+    bvh_finish(&b, &m);
+    ck_assert_uint_gt(b.depth, 63);
+    for (int k = 0; k < 3; k++) {
+        hit h = hit_none(INFINITY);
+        bvh_intersect(&b, &m, &rays[k], TRI_WATERTIGHT, &h, NULL);
+        ck_assert(h.prim == before[k].prim && h.t == before[k].t);
+    }
+    bvh_free(&b);
+    mesh_free(&m);
+}
+END_TEST
+
 START_TEST(test_builder_refuses_nan)
 {
     mesh m; bvh b; char err[256];
@@ -121,6 +198,8 @@ int main(void)
     tcase_add_test(tc, test_identical_triangles_still_split);
     tcase_add_test(tc, test_deterministic);
     tcase_add_test(tc, test_select_by_centroid);
+    tcase_add_test(tc, test_select_bounded_on_organ_pipe);
+    tcase_add_test(tc, test_deep_tree_traced_before_finish);
     tcase_add_test(tc, test_builder_refuses_nan);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -388,6 +388,25 @@ END_TEST
  * than depth). Per two levels, node P (k triangles) splits into A (k - 2) and B (2);
  * A into P' (k - 3) and a leaf, B into two leaves. Run under SANITIZE, a stack sized
  * too small is reported. */
+/* A bvh that a refused build left zeroed (nodes NULL, no triangles) is traced as the
+ * empty tree: no hit, the root counted as visited, and no read of a node (a review
+ * found box_pad reading nodes[0] first: a NULL dereference). */
+START_TEST(test_zeroed_bvh_traces_as_empty)
+{
+    bvh b;
+    mesh m;
+    memset(&b, 0, sizeof b);
+    memset(&m, 0, sizeof m);
+    ray r = ray_make(v3(0.0f, 0.0f, -1.0f), v3(0.0f, 0.0f, 1.0f));
+    hit h = hit_none(INFINITY);
+    trav_stats st = { 0, 0 };
+    bvh_intersect(&b, &m, &r, TRI_WATERTIGHT, &h, &st);
+    ck_assert_uint_eq(h.prim, NO_HIT);
+    ck_assert_uint_eq(st.nodes_visited, 1);
+    ck_assert_int_eq(bvh_occluded(&b, &m, &r, TRI_WATERTIGHT, INFINITY, NULL), 0);
+}
+END_TEST
+
 START_TEST(test_deep_two_level_stack)
 {
     mesh m; bvh b; char err[256];
@@ -497,6 +516,7 @@ TCase *tcase_bvh(void)
     tcase_add_test(tc, test_traversal_counts_and_order);
     tcase_add_test(tc, test_deep_chain_traversal);
     tcase_add_test(tc, test_deep_two_level_stack);
+    tcase_add_test(tc, test_zeroed_bvh_traces_as_empty);
     tcase_add_test(tc, test_finish_on_a_cycle_returns);
     tcase_add_test(tc, test_large_blocks_whole_pages);
     tcase_add_test(tc, test_hand_tree_matches_brute);

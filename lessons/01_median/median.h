@@ -28,7 +28,9 @@ static inline int centroid_less(const mesh *m, int axis, uint32_t a, uint32_t b)
 
 /* Reorder tri_idx[first .. first+count-1] so that the k-th position holds the triangle
  * of k-th smallest centroid on `axis` (ties: lower triangle index first), smaller
- * ones before it and larger after it. Expected O(count). */
-void select_by_centroid(uint32_t *tri_idx, const mesh *m, int axis, uint32_t count, uint32_t k);
+ * ones before it and larger after it. O(count) on most orders and O(count log count)
+ * at worst. Returns the partition rounds it took (at most 4 log2(count) + 9), for
+ * the tests. */
+uint32_t select_by_centroid(uint32_t *tri_idx, const mesh *m, int axis, uint32_t count, uint32_t k);
 
 #endif
