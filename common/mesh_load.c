@@ -333,9 +333,12 @@ static char *obj_next_content(reader *r)
         char *stop = r->next;                             /* where the next line starts */
         for (char *c = e - 1; c < stop; c++) *c = ' ';
         if (!(last = next_line(r))) break;                /* a backslash at the end of the file */
+        /* Nothing before the backslash (a line of only a backslash): the statement, and the
+         * line its errors name, begin on the next line. */
+        if (skip_blank(s) >= last) { s = last; first = r->line; }
     }
     if (s) { r->joined = r->line - first; r->line = first; }
-    return s ? skip_blank(s) : NULL;     /* a line of only a backslash leaves blanks first */
+    return s ? skip_blank(s) : NULL;
 }
 
 /* The statements of the OBJ format that carry nothing a triangle mesh needs

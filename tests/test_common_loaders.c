@@ -359,6 +359,8 @@ START_TEST(obj_line_continuation)
     m = load_ok("contalone.obj", "v 0 0 0\nv 1 0 0\n\\\nv 0 1 0\n\\\nf 1 2 3\n", 1);
     ck_assert(vec_eq(m.tris[0].v2, 0, 1, 0));
     mesh_free(&m);
+    /* and its errors name the line the statement is on, not the backslash's */
+    fail_text("contalonebad.obj", TRI_VERTS "  \\  \n\\\nf 1 2 9\n", ":6:", "out of range");
 }
 END_TEST
 
