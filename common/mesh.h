@@ -44,6 +44,8 @@ long mesh_find_nonfinite(const mesh *m);
 /* Load by extension (.obj, .off, .ply, .tri; case-insensitive). On failure returns -1,
  * leaves *m empty and writes "FILE:LINE: reason" (or "FILE: reason") into err. */
 int mesh_load(const char *path, mesh *m, char *err, size_t errlen);
+/* Does path's extension name a format mesh_load reads? */
+int mesh_format_known(const char *path);
 int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen);
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen);
 int mesh_load_tri(const char *path, mesh *m, char *err, size_t errlen);

@@ -609,12 +609,19 @@ static int has_ext(const char *path, const char *ext)
     return 1;
 }
 
+typedef int (*mesh_loader)(const char *path, mesh *m, char *err, size_t errlen);
+static mesh_loader loader_for(const char *path)
+{
+    return has_ext(path, "obj") ? mesh_load_obj : has_ext(path, "off") ? mesh_load_off
+         : has_ext(path, "tri") ? mesh_load_tri : has_ext(path, "ply") ? mesh_load_ply : NULL;
+}
+
+int mesh_format_known(const char *path) { return loader_for(path) != NULL; }
+
 int mesh_load(const char *path, mesh *m, char *err, size_t errlen)
 {
-    if (has_ext(path, "obj")) return mesh_load_obj(path, m, err, errlen);
-    if (has_ext(path, "off")) return mesh_load_off(path, m, err, errlen);
-    if (has_ext(path, "tri")) return mesh_load_tri(path, m, err, errlen);
-    if (has_ext(path, "ply")) return mesh_load_ply(path, m, err, errlen);
+    mesh_loader load_as = loader_for(path);
+    if (load_as) return load_as(path, m, err, errlen);
     memset(m, 0, sizeof *m);
     if (err && errlen) snprintf(err, errlen, "%s: unknown mesh format (expected .obj, .off, .ply or .tri)", path);
     return -1;

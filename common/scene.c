@@ -345,7 +345,13 @@ static int load_scene_mesh(const char *file, long line, const char *spec, mesh *
                 file, line, spec);
         return -1;
     }
-    if (is_file(path)) return mesh_load(path, m, err, errlen);   /* its own FILE:LINE */
+    if (is_file(path)) {
+        /* A loader's errors name their own FILE:LINE; a format none reads has no line
+         * of its own, so it gets the scene file's. */
+        if (mesh_load(path, m, err, errlen) == 0) return 0;
+        if (!mesh_format_known(path)) prefix_err(err, errlen, file, line);
+        return -1;
+    }
     int r = load_named(spec, m, err, errlen);
     if (r == NAMED_OK) return 0;
     if (r == NAMED_NONE) no_such_scene(spec, path, err, errlen);

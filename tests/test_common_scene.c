@@ -605,6 +605,20 @@ START_TEST(test_scene_file_bom_and_cr)
 }
 END_TEST
 
+/* A mesh file of a format no loader reads has no line of its own to name: the error
+ * names the scene file's line, then the mesh. */
+START_TEST(test_scene_file_unknown_mesh_format)
+{
+    write_temp_text("model.stl", "solid x\nendsolid x\n");
+    const char *p = write_temp_text("stl.scene", "# a scene\nmesh model.stl\n");
+    char err[512];
+    scene s;
+    ck_assert_int_eq(scene_load(p, &s, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, "stl.scene:2: ") != NULL && strstr(err, "model.stl: unknown mesh format") != NULL,
+                  "%s", err);
+}
+END_TEST
+
 /* Relative paths are relative to the scene file, not to the working directory. */
 START_TEST(test_scene_file_relative)
 {
@@ -795,6 +809,7 @@ TCase *tcase_scene(void)
     tcase_add_test(tc, test_spec_mesh_file);
     tcase_add_test(tc, test_scene_file_valid);
     tcase_add_test(tc, test_scene_file_bom_and_cr);
+    tcase_add_test(tc, test_scene_file_unknown_mesh_format);
     tcase_add_test(tc, test_scene_file_relative);
     tcase_add_test(tc, test_scene_file_errors);
     tcase_add_test(tc, test_cached_missing);
