@@ -128,7 +128,10 @@ char *load_check_text(reader *r, char *from, long line)
              * would lose everything after its first statement). */
             char *e = c;
             while (e[1] == '\r') e++;          /* *r->end is the terminating NUL */
-            if (e[1] == '\n') {
+            if (e[1] == '\n' || (c > r->buf && (c[-1] == '\n' || c[-1] == '\0'))) {
+                /* CRs after an LF are blanks too: LF CR line ends (some old systems
+                 * wrote them) would otherwise count every line twice. (A NUL before
+                 * c is an LF a parser has already cut a line at: PLY's end_header.) */
                 c = e;
             } else {                            /* the whole run at once: linear time */
                 for (; c < e; c++) *c = '\n', line++;

@@ -528,13 +528,14 @@ int load_parse_ply(reader *r, work *w)
     p.props.elem = sizeof(ply_prop);
     /* The magic line: "ply", then LF or CRLF. The file must begin with those bytes,
      * so a byte order mark is refused (unlike in the text formats), but by name. */
-    char *c = r->buf + 3;
+    char *c = r->buf + 3, *cr = c;
     while (c < r->end && *c != '\n' && is_blank((unsigned char)*c)) c++;
+    while (cr < r->end && *cr == '\r') cr++;       /* "ply\r\r\n" is CRLF with a CR added */
     r->line = 1;
     int rc;
     if (r->end - r->buf >= 3 && memcmp(r->buf, "\xEF\xBB\xBF", 3) == 0)
         rc = load_fail(r, "not a PLY file: a UTF-8 byte order mark comes before 'ply' (remove it)");
-    else if (r->end - r->buf >= 5 && memcmp(r->buf, "ply\r", 4) == 0 && r->buf[4] != '\n')
+    else if (r->end - r->buf >= 5 && memcmp(r->buf, "ply\r", 4) == 0 && cr < r->end && *cr != '\n')
         rc = load_fail(r, "PLY header lines must end in LF or CRLF; this file's end in CR alone");
     else if (r->end - r->buf < 3 || memcmp(r->buf, "ply", 3) != 0 || (c < r->end && *c != '\n'))
         rc = load_fail(r, "not a PLY file (its first line must be 'ply')");

@@ -331,6 +331,21 @@ START_TEST(cr_runs_are_one_line_end)
 }
 END_TEST
 
+/* LF CR line ends (an LF, then a CR, as some old systems wrote them) are one line end
+ * each, not two, in every format; and a PLY magic line in "\r\r\n" is CRLF with a CR
+ * added (it was refused as "CR alone"). The lines the errors name show it. */
+#define PLY_XYZ1(e) "ply" e "format ascii 1.0" e "element vertex 1" e "property float x" e "property float y" e \
+                    "property float z" e "end_header" e "1 2 q" e
+START_TEST(lf_cr_line_ends)
+{
+    fail_text("lfcr.obj", "v 0 0 0\n\rv 1 0 0\n\rv 0 1 0\n\rf 1 2 7\n\r", ":4:", "out of range");
+    fail_text("lfcr.off", "OFF\n\r3 1 0\n\r0 0 0\n\r1 0 0\n\r0 1 0\n\r3 0 1 x\n\r", ":6:", "bad vertex index 'x'");
+    fail_text("lfcr.ply", PLY_XYZ1("\n\r"), ":8:", "bad coordinate 'q'");
+    fail_text("crcrlf.ply", PLY_XYZ1("\r\r\n"), ":8:", "bad coordinate 'q'");
+}
+END_TEST
+#undef PLY_XYZ1
+
 START_TEST(obj_crlf_error_lines)
 {
     fail_text("crlfbad.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 7\r\n", ":4:", "out of range");
@@ -1458,6 +1473,7 @@ TCase *tcase_loaders(void)
     tcase_add_test(tc, obj_crlf_error_lines);
     tcase_add_test(tc, cr_only_line_ends);
     tcase_add_test(tc, cr_runs_are_one_line_end);
+    tcase_add_test(tc, lf_cr_line_ends);
     tcase_add_test(tc, obj_line_continuation);
     tcase_add_test(tc, off_counts_on_next_line);
     tcase_add_test(tc, off_counts_on_header_line);
