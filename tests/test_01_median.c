@@ -105,8 +105,8 @@ END_TEST
 /* Triangles around a ring, in order: their centroids rise along x and then fall (an
  * "organ pipe"). Plain median-of-three quickselect took 1,158 rounds for the median
  * of 20,000 of them; the selection stays within its bound of 4 log2(n) + 9 rounds
- * (introselect), and still finds the median. The object-median build over them is
- * a valid tree with every leaf below the largest. */
+ * (introselect), and still finds the median. The object-median build over them
+ * makes a valid tree. */
 START_TEST(test_select_bounded_on_organ_pipe)
 {
     const uint32_t n = 20000;
