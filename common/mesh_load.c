@@ -382,7 +382,8 @@ static int parse_obj(reader *r, work *w)
             }
         } else if (s[0] == 'f' && (is_blank((unsigned char)s[1]) || !s[1])) {
             if (obj_face(r, s + 1, w)) return -1;
-        } else if (!unknown_line && !obj_other_statement(s)) {
+        } else if (!unknown_line && w->verts.n == 0 && !obj_other_statement(s)) {
+            /* (Noted only while no vertex has come: a file with one is read.) */
             unknown_line = r->line;
             snprintf(unknown, sizeof unknown, "%.*s", tok_len(s), s);
         }   /* vt, vn, g, o, s, usemtl, mtllib, l, p, ...: nothing we need */

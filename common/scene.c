@@ -209,12 +209,11 @@ static void no_such_scene(const char *spec, const char *path, char *err, size_t 
 
 #define MAX_TOKENS 32
 
-/* Split line (modified in place) into whitespace-separated tokens, dropping a '#'
- * comment. Returns the number of tokens, or MAX_TOKENS + 1 when there are more. */
+/* Split line (modified in place; its '#' comment already cut off by the reader)
+ * into whitespace-separated tokens. Returns the number of tokens, or MAX_TOKENS + 1
+ * when there are more. */
 static int tokenize(char *line, char **tok)
 {
-    char *hash = strchr(line, '#');
-    if (hash) *hash = '\0';
     int n = 0;
     char *p = line;
     for (;;) {

@@ -61,7 +61,7 @@ typedef struct { double wall, cpu, faults; } build_time;
 /* The timed build: BINS_DEFAULT bins, fewer at small nodes. The adaptive count
  * builds about 6% faster than the fixed one, at +0.3-0.5% SAH (node_bins gives the
  * figures; build/04_binning's curve has it as "K32a"). */
-static const binned_options timed_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 };
+static const binned_options timed_build = BINNED_OPTIONS_DEFAULT;
 /* The tree traversal runs on: the better one, fixed K. */
 static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 

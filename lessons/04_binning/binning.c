@@ -256,7 +256,7 @@ uint32_t binned_build_subtree(binned_build *B, binned_task t, bin_set *bins)
 
 int build_binned(bvh *b, const mesh *m, const void *opts, char *err, size_t errlen)
 {
-    static const binned_options defaults = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 };
+    static const binned_options defaults = BINNED_OPTIONS_DEFAULT;
     const binned_options *o = opts ? opts : &defaults;
     uint32_t n = m->count;
     memset(b, 0, sizeof *b);

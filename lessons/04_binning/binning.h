@@ -40,6 +40,9 @@ typedef struct {
     int threads;     /* 1: the plain build; 2..THREADS_MAX: subtrees as tasks */
     int adaptive;    /* 0: K bins at every node; 1: fewer at small nodes (node_bins) */
 } binned_options;
+/* The options build_binned takes for NULL: K = BINS_DEFAULT, adaptive, one thread,
+ * C_trav = C_isect = 1 (an initializer, for static options too). */
+#define BINNED_OPTIONS_DEFAULT { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 }
 
 /* The bins used at a node of n triangles. Fixed: K. Adaptive: min(K, 4 + n/5), so
  * that a node of 100 triangles gets 24 and one of 20 gets 8. The sweep, the clearing

@@ -47,7 +47,7 @@ static const int bins_of[NK] = { 2, 4, 8, 16, 32, 64, 128, 256 };
 static binned_options binned[NK];
 static char names[NK][16];
 /* One more point on the curve: BINS_DEFAULT bins, fewer at small nodes (node_bins). */
-static const binned_options adaptive = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 1 };
+static const binned_options adaptive = BINNED_OPTIONS_DEFAULT;
 static char adaptive_name[16];
 static const sweep_options sweep_sah = { { 1.0f, 1.0f }, 0, leaf_rule_sah, NULL };
 static lesson_variant variants[NK + 2];
