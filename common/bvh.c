@@ -255,13 +255,14 @@ static inline void prefetch_next(const bvh_node *nodes, const tri *tris, const b
 #ifdef __SSE2__
 #include <emmintrin.h>
 /* on, of: the origin (times hs) moved by the pad for the near and the far planes,
- * as ray_box_entry_pad moves it. */
-typedef struct { __m128 on, of, rd, rs, hs, ihs, sign, xyz; } pair_ray;
+ * as ray_box_entry_pad moves it. rdf: rd times SLAB_FAR_PAD, once per ray. */
+typedef struct { __m128 on, of, rd, rdf, rs, hs, ihs, sign, xyz; } pair_ray;
 static inline pair_ray pair_ray_make(const ray *r, float pad)
 {
     pair_ray p;
     __m128 o = _mm_setr_ps(r->o.x, r->o.y, r->o.z, 0.0f);
     p.rd = _mm_setr_ps(r->rd.x, r->rd.y, r->rd.z, 0.0f);
+    p.rdf = _mm_mul_ps(p.rd, _mm_set1_ps(SLAB_FAR_PAD));
     p.rs = _mm_setr_ps(r->rs.x, r->rs.y, r->rs.z, 1.0f);
     p.hs = _mm_setr_ps(r->hs.x, r->hs.y, r->hs.z, 1.0f);
     p.ihs = _mm_setr_ps(r->ihs.x, r->ihs.y, r->ihs.z, 1.0f);
@@ -286,7 +287,6 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
     __m128 da = _mm_and_ps(_mm_xor_ps(a0, a1), r->sign), db = _mm_and_ps(_mm_xor_ps(b0, b1), r->sign);
     __m128 an = _mm_and_ps(_mm_xor_ps(a0, da), r->xyz), af = _mm_and_ps(_mm_xor_ps(a1, da), r->xyz);
     __m128 bn = _mm_and_ps(_mm_xor_ps(b0, db), r->xyz), bf = _mm_and_ps(_mm_xor_ps(b1, db), r->xyz);
-    __m128 pad = _mm_set1_ps(SLAB_FAR_PAD);
     __m128 wna, wnb, wfa, wfb, tna, tnb, tfa, tfb;
     if (scaled) {
         wna = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(an, r->hs), r->on), r->rs);
@@ -295,15 +295,15 @@ static inline void pair_entry(const pair_ray *r, const bvh_node *pair, float lim
         wfb = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(bf, r->hs), r->of), r->rs);
         tna = _mm_mul_ps(_mm_mul_ps(wna, r->rd), r->ihs);
         tnb = _mm_mul_ps(_mm_mul_ps(wnb, r->rd), r->ihs);
-        tfa = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfa, r->rd), r->ihs), pad);
-        tfb = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(wfb, r->rd), r->ihs), pad);
+        tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rdf), r->ihs);
+        tfb = _mm_mul_ps(_mm_mul_ps(wfb, r->rdf), r->ihs);
     } else {
         wna = _mm_sub_ps(an, r->on); wnb = _mm_sub_ps(bn, r->on);
         wfa = _mm_sub_ps(af, r->of); wfb = _mm_sub_ps(bf, r->of);
         tna = _mm_mul_ps(wna, r->rd);
         tnb = _mm_mul_ps(wnb, r->rd);
-        tfa = _mm_mul_ps(_mm_mul_ps(wfa, r->rd), pad);
-        tfb = _mm_mul_ps(_mm_mul_ps(wfb, r->rd), pad);
+        tfa = _mm_mul_ps(wfa, r->rdf);
+        tfb = _mm_mul_ps(wfb, r->rdf);
     }
     /* Lanes 0 and 1 now carry box a and box b. Fold in x, then y, then z; max(new,
      * acc) keeps acc when new is NaN, as "tn > t0 ? tn : t0" does. */
