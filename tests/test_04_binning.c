@@ -535,6 +535,40 @@ START_TEST(test_tiny_scales_bin_as_well_as_the_sweep)
 }
 END_TEST
 
+/* Triangles with one box centre and boxes of every size (squares nested around the
+ * origin, each holding one triangle) have no centroid extent on any axis, so no
+ * centroid plane; the lower corners tell them apart (binning.h). Before that
+ * fallback the root stayed one leaf of all 2000 triangles: SAH 2000, where the
+ * sweep, which can split between equal centroids only in index order, gets 1907,
+ * and the corners 706. */
+START_TEST(test_common_centroid_split_by_corners)
+{
+    mesh m;
+    uint32_t n = 2000;
+    ck_assert_int_eq(gen_random(&m, n, 1), 0);
+    for (uint32_t i = 0; i < n; i++) {
+        float s = 1.0f + (float)((i * 7919u) % n), up = i % 2 ? s : -s;    /* sizes shuffled */
+        m.tris[i].v0 = v3(-s, -up, 0.0f);
+        m.tris[i].v1 = v3(s, -up, 0.0f);
+        m.tris[i].v2 = v3(0.0f, up, 0.0f);
+    }
+    mesh_update_centroids(&m);
+    bvh a, b;
+    char err[256];
+    binned_options bo = { SAH_DEFAULT, BINS_DEFAULT, 1, 1 };
+    sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
+    ck_assert_msg(build_binned(&a, &m, &bo, err, sizeof err) == 0, "%s", err);
+    ck_assert_msg(build_sweep(&b, &m, &so, err, sizeof err) == 0, "%s", err);
+    double sa = bvh_sah_cost(&a, SAH_DEFAULT), sb = bvh_sah_cost(&b, SAH_DEFAULT);
+    ck_assert_msg(a.nodes_used > 1 && sa <= sb, "binned SAH %.6g (%u nodes), sweep %.6g", sa, a.nodes_used, sb);
+    bvh_free(&a);
+    bvh_free(&b);
+    for (int q = 0; q < NKS; q += 5) check_tree(&m, "common centroid", ks[q], 1, 0);
+    check_tree(&m, "common centroid", BINS_DEFAULT, 1, 1);
+    mesh_free(&m);
+}
+END_TEST
+
 /* The depth the builder records (from its tasks) is the tree's: bvh_finish no
  * longer walks the tree for it, and traversal sizes its stack from it. Checked
  * against a walk of the finished tree, on ordinary scenes and a chain of nested
@@ -668,6 +702,7 @@ int main(void)
     tcase_add_test(tc, test_deterministic_and_sah_terminated);
     tcase_add_test(tc, test_two_triangle_nodes_decided_as_the_bins_would);
     tcase_add_test(tc, test_tiny_scales_bin_as_well_as_the_sweep);
+    tcase_add_test(tc, test_common_centroid_split_by_corners);
     tcase_add_test(tc, test_recorded_depth_is_the_trees);
     tcase_add_test(tc, test_refuses_bad_input);
     suite_add_tcase(s, tc);

@@ -6,7 +6,8 @@
  * scored. No sort is needed (lesson 02 sorts once, O(N log N), and then walks each
  * node's sorted lists); a node costs O(N + K), and the tree loses little:
  * main.c measures how little, against K. Lesson 03's sah_split_worth_it ends the
- * recursion. The six steps of slide 31 are marked "Step n" below.
+ * recursion. The six steps of slide 31 are marked "Step n" below. A node whose
+ * centroids are all one point has its boxes' lower corners binned instead.
  *
  * What makes it fast:
  * - the triangles' boxes and centroids are copied once into prim_refs, which are
@@ -196,17 +197,24 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     /* Two triangles allow one split only, one triangle per side, whose cost needs no
      * bins (binned_best_split finds that same sum). Most such nodes stay leaves
      * (98% on the cow): when the split is not worth it, stop before steps 3 to 5. */
+    prim_ref *refs = B->refs + first;
     if (count == 2) {
-        const prim_ref *r = B->refs + first;
-        sah_split only = { 0, 1, B->p.c_trav + B->p.c_isect * ((half_area(&r[0].box) + half_area(&r[1].box)) / area) };
+        sah_split only = { 0, 1, B->p.c_trav + B->p.c_isect * ((half_area(&refs[0].box) + half_area(&refs[1].box)) / area) };
         if (!sah_split_worth_it(B->p, &only, count)) return 0;
     }
     /* Step 2: the centroid bounds came with the task. Steps 3 to 5: */
     int k = node_bins(B->k, B->adaptive, count);
-    binned_split s = binned_best_split(B->refs + first, count, area, &t->cb, k, B->p, bins);
-    if (!sah_split_worth_it(B->p, &s.s, count)) return 0;       /* lesson 03's rule */
+    binned_split s = binned_best_split(refs, count, area, &t->cb, k, B->p, bins);
+    /* No centroid extent on any axis: bin the lower corners instead (binning.h), in
+     * the same steps 3 to 6, then put the common centroid back. */
+    box4 key = t->cb;
+    int corners = s.s.axis < 0 && refs_key_corners(refs, count, &key);
+    if (corners) s = binned_best_split(refs, count, area, &key, k, B->p, bins);
     binned_task l, r;
-    uint32_t left = binned_partition(B->refs + first, B->b->tri_idx + first, count, &s, &t->cb, k, &l.cb, &r.cb);
+    int split = sah_split_worth_it(B->p, &s.s, count);         /* lesson 03's rule */
+    uint32_t left = split ? binned_partition(refs, B->b->tri_idx + first, count, &s, &key, k, &l.cb, &r.cb) : 0;
+    if (corners) { refs_key_centroid(refs, count, t->cb.lo); l.cb = r.cb = t->cb; }
+    if (!split) return 0;
     assert(left == s.s.left_count);
     /* With consistent bins neither side can be empty; never make an empty child. */
     if (left == 0 || left == count) return 0;

@@ -186,6 +186,14 @@ void refs_make(const mesh *m, prim_ref *refs, uint32_t *idx, uint32_t from, uint
  * (bin_set_clear once) and are left empty: clearing only the bins a node used keeps
  * small nodes cheap. */
 void bin_set_clear(bin_set *bins);
+/* A node whose centroids all coincide while its boxes do not (squares nested around
+ * one centre) has no centroid plane: binned_split_task then bins it by the boxes'
+ * lower corners instead. refs_key_corners puts each lower corner in place of the
+ * centroid and gives their bounds in kb; it returns 0, changing nothing, when
+ * the corners coincide too (the boxes are then one box). refs_key_centroid puts
+ * the common centroid c back (binning_refs.c). */
+int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb);
+void refs_key_centroid(prim_ref *refs, uint32_t count, const float c[4]);
 binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area, const box4 *cb, int k,
                                sah_params p, bin_set *bins);
 /* Step 6: move the triangles of bins 0..s->bin of axis s->s.axis to the front (refs

@@ -39,3 +39,20 @@ void bin_set_clear(bin_set *bins)
     for (int e = 0; e < 3 * BINS_MAX; e++) bins->box[e / BINS_MAX][e % BINS_MAX] = empty;
     memset(bins->count, 0, sizeof bins->count);
 }
+
+int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb)
+{
+    /* The boxes' lower corners have no extent either: the boxes are the same box
+     * (centre and lower corner fix the upper one), and no plane can part them. */
+    box4 b = box4_empty();
+    for (uint32_t i = 0; i < count; i++) b = box4_add_point(b, refs[i].box.lo);
+    if (!(b.hi[0] > b.lo[0] || b.hi[1] > b.lo[1] || b.hi[2] > b.lo[2])) return 0;
+    for (uint32_t i = 0; i < count; i++) memcpy(refs[i].c, refs[i].box.lo, sizeof refs[i].c);
+    *kb = b;
+    return 1;
+}
+
+void refs_key_centroid(prim_ref *refs, uint32_t count, const float c[4])
+{
+    for (uint32_t i = 0; i < count; i++) memcpy(refs[i].c, c, sizeof refs[i].c);
+}
