@@ -218,18 +218,48 @@ static int watertight_double(const ray *r, const tri *tr, uint32_t prim, hit *h,
 #define WT_DET_MIN 0x1p-100f
 #define SHEAR_TINY 0x1p-100f
 
-int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
+/* The rare path of the watertight test (below): exact zeros, overflow and tiny
+ * triangles, decided in double. xy and z are the float-sheared vertices. Kept out of
+ * the common path, whose registers it would otherwise cost. */
+static int watertight_rare(const ray *r, const tri *tr, uint32_t prim, hit *h, double xy[6], double z[3])
 {
     const int kx = r->kx, ky = r->ky, kz = r->kz;
-    /* Vertices relative to the origin, then sheared so the ray runs along +z. */
-    /* (Arrays, so that the permuted axes are indexed loads rather than branches.) */
-    const float a[3] = { tr->v0.x - r->o.x, tr->v0.y - r->o.y, tr->v0.z - r->o.z };
-    const float b[3] = { tr->v1.x - r->o.x, tr->v1.y - r->o.y, tr->v1.z - r->o.z };
-    const float c[3] = { tr->v2.x - r->o.x, tr->v2.y - r->o.y, tr->v2.z - r->o.z };
-    float az = a[kz], bz = b[kz], cz = c[kz];
-    float ax = a[kx] - r->sx * az, ay = a[ky] - r->sy * az;
-    float bx = b[kx] - r->sx * bz, by = b[ky] - r->sy * bz;
-    float cx = c[kx] - r->sx * cz, cy = c[ky] - r->sy * cz;
+    /* The float shear, so that both triangles of an edge see the same coordinates
+     * (Woop et al.'s fallback), except at a vertex where it cannot be trusted:
+     * past float range, or within SHEAR_TINY of the origin on every axis, where
+     * the shear's products fall into the subnormals and lose their digits
+     * (triangles 2^-147 across were hit 1e6 float units off their edges). There
+     * it is redone in double from the vertex. The choice is the vertex's own, so
+     * two triangles that share it agree when both come here; one that stays on
+     * the float path keeps the float shear (an origin within 2^-100 of a vertex
+     * but not on it, in a triangle of normal size: contrived). */
+    const vec3 *vert[3] = { &tr->v0, &tr->v1, &tr->v2 };
+    for (int i = 0; i < 3; i++) {
+        const float q[3] = { vert[i]->x - r->o.x, vert[i]->y - r->o.y, vert[i]->z - r->o.z };
+        int finite = isfinite(xy[2 * i]) && isfinite(xy[2 * i + 1]) && isfinite(z[i]);
+        int tiny = fabsf(q[0]) < SHEAR_TINY && fabsf(q[1]) < SHEAR_TINY && fabsf(q[2]) < SHEAR_TINY;
+        if (finite && !tiny) continue;
+        double qd[3] = { (double)vert[i]->x - r->o.x, (double)vert[i]->y - r->o.y, (double)vert[i]->z - r->o.z };
+        z[i] = qd[kz];
+        xy[2 * i] = qd[kx] - (double)r->sx * qd[kz];
+        xy[2 * i + 1] = qd[ky] - (double)r->sy * qd[kz];
+    }
+    return watertight_double(r, tr, prim, h, xy, z);
+}
+
+/* Component k of a vector, at the byte offset k * sizeof(float) (vec3 has no padding). */
+#define AXIS_AT(v, off) (*(const float *)((const char *)&(v) + (off)))
+
+int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
+{
+    /* Vertices relative to the origin, then sheared so the ray runs along +z; the
+     * permuted axes are read at their offsets, straight from the triangle. */
+    const size_t ox = (size_t)r->kx * sizeof(float), oy = (size_t)r->ky * sizeof(float), oz = (size_t)r->kz * sizeof(float);
+    const float o_x = AXIS_AT(r->o, ox), o_y = AXIS_AT(r->o, oy), o_z = AXIS_AT(r->o, oz);
+    float az = AXIS_AT(tr->v0, oz) - o_z, bz = AXIS_AT(tr->v1, oz) - o_z, cz = AXIS_AT(tr->v2, oz) - o_z;
+    float ax = (AXIS_AT(tr->v0, ox) - o_x) - r->sx * az, ay = (AXIS_AT(tr->v0, oy) - o_y) - r->sy * az;
+    float bx = (AXIS_AT(tr->v1, ox) - o_x) - r->sx * bz, by = (AXIS_AT(tr->v1, oy) - o_y) - r->sy * bz;
+    float cx = (AXIS_AT(tr->v2, ox) - o_x) - r->sx * cz, cy = (AXIS_AT(tr->v2, oy) - o_y) - r->sy * cz;
     /* Scaled barycentrics: 2D edge functions of the sheared triangle. */
     float u = cx * by - cy * bx;
     float v = ax * cy - ay * cx;
@@ -241,29 +271,8 @@ int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
      * still right there, but their digits, and so the barycentrics, are not (they are
      * in or near the subnormals). The rare path. */
     if (u == 0.0f || v == 0.0f || w == 0.0f || !(fabsf(det) <= FLT_MAX && fabsf(det) >= WT_DET_MIN)) {
-        /* The float shear, so that both triangles of an edge see the same coordinates
-         * (Woop et al.'s fallback), except at a vertex where it cannot be trusted:
-         * past float range, or within SHEAR_TINY of the origin on every axis, where
-         * the shear's products fall into the subnormals and lose their digits
-         * (triangles 2^-147 across were hit 1e6 float units off their edges). There
-         * it is redone in double from the vertex. The choice is the vertex's own, so
-         * two triangles that share it agree when both come here; one that stays on
-         * the float path keeps the float shear (an origin within 2^-100 of a vertex
-         * but not on it, in a triangle of normal size: contrived). */
         double xy[6] = { ax, ay, bx, by, cx, cy }, z[3] = { az, bz, cz };
-        const float *rel[3] = { a, b, c };
-        const vec3 *vert[3] = { &tr->v0, &tr->v1, &tr->v2 };
-        for (int i = 0; i < 3; i++) {
-            const float *q = rel[i];
-            int finite = isfinite(xy[2 * i]) && isfinite(xy[2 * i + 1]) && isfinite(z[i]);
-            int tiny = fabsf(q[0]) < SHEAR_TINY && fabsf(q[1]) < SHEAR_TINY && fabsf(q[2]) < SHEAR_TINY;
-            if (finite && !tiny) continue;
-            double qd[3] = { (double)vert[i]->x - r->o.x, (double)vert[i]->y - r->o.y, (double)vert[i]->z - r->o.z };
-            z[i] = qd[kz];
-            xy[2 * i] = qd[kx] - (double)r->sx * qd[kz];
-            xy[2 * i + 1] = qd[ky] - (double)r->sy * qd[kz];
-        }
-        return watertight_double(r, tr, prim, h, xy, z);
+        return watertight_rare(r, tr, prim, h, xy, z);
     }
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return 0;
     /* No test of the sign of the scaled distance u*az + v*bz + w*cz here: in float it
