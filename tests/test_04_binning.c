@@ -196,7 +196,7 @@ START_TEST(test_split_is_best_binned_plane_and_partition_matches)
                 for (int j = 0; j < BINS_MAX; j++) ck_assert_uint_eq(bins.count[a][j], 0);
             /* Partition: the left part is exactly the triangles of bins 0..bin. */
             box4 lcb, rcb;
-            uint32_t left = binned_partition(refs, idx, n, &got, &cb, k, &lcb, &rcb);
+            uint32_t left = binned_partition(refs, idx, n, &got, &lcb, &rcb);
             ck_assert_uint_eq(left, got.s.left_count);
             bin_axis ax = bin_axis_make(cb.lo[got.s.axis], cb.hi[got.s.axis], k);
             box4 lbox = box4_empty(), rbox = box4_empty(), lc = box4_empty(), rc = box4_empty();

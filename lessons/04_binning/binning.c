@@ -104,6 +104,7 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
         best.s.axis = a;
         best.s.left_count = 1;
         best.bin = 0;
+        best.ax = ax[a];
         best_sum = half_area(&best.left) + half_area(&best.right);
     } else {
         /* Step 4: populate the bins of all three axes in one pass over the node, and
@@ -146,21 +147,23 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
                 bins->count[a][j] = 0;
             }
         if (best.s.axis < 0) return best;
+        best.ax = ax[best.s.axis];
     }
     /* cost = C_trav + C_isect (A_L N_L + A_R N_R) / A_P, as in lesson 02. */
     best.s.cost = p.c_trav + p.c_isect * (best_sum / area);
     return best;
 }
 
-uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const binned_split *s, const box4 *cb,
-                          int k, box4 *left_cb, box4 *right_cb)
+uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const binned_split *s, box4 *left_cb,
+                          box4 *right_cb)
 {
-    /* Step 6: use the best position, through the same bin_index as the binning, never
-     * a comparison with a plane position: a plane computed in floating point can
-     * disagree with the bins about a centroid right next to it, and the children would
-     * not be the ones scored (test_04_binning checks that they are). */
+    /* Step 6: use the best position, through the same bins as the binning (the same
+     * bin_axis, not one made again), never a comparison with a plane position: a
+     * plane computed in floating point can disagree with the bins about a centroid
+     * right next to it, and the children would not be the ones scored
+     * (test_04_binning checks that they are). */
     int a = s->s.axis, last = s->bin;
-    bin_axis ax = bin_axis_make(cb->lo[a], cb->hi[a], k);
+    bin_axis ax = s->ax;
     /* Lomuto's scheme without a branch: every triangle is swapped to the end of the
      * left part, which only grows when the triangle belongs there. Which side a
      * triangle goes to is hard to predict, and a mispredicted branch costs more than
@@ -212,7 +215,7 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     if (corners) s = binned_best_split(refs, count, area, &key, k, B->p, bins);
     binned_task l, r;
     int split = sah_split_worth_it(B->p, &s.s, count);         /* lesson 03's rule */
-    uint32_t left = split ? binned_partition(refs, B->b->tri_idx + first, count, &s, &key, k, &l.cb, &r.cb) : 0;
+    uint32_t left = split ? binned_partition(refs, B->b->tri_idx + first, count, &s, &l.cb, &r.cb) : 0;
     if (corners) { refs_key_centroid(refs, count, t->cb.lo); l.cb = r.cb = t->cb; }
     if (!split) return 0;
     assert(left == s.s.left_count);

@@ -172,6 +172,7 @@ typedef struct {
 typedef struct {
     sah_split s;          /* axis (-1: no plane separates anything), left_count, cost */
     int bin;              /* the plane lies after this bin: left = bins 0..bin */
+    bin_axis ax;          /* that axis's bins, which the partition reuses as they are */
     box4 left, right;     /* the children's boxes */
 } binned_split;
 
@@ -196,11 +197,11 @@ int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb);
 void refs_key_centroid(prim_ref *refs, uint32_t count, const float c[4]);
 binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area, const box4 *cb, int k,
                                sah_params p, bin_set *bins);
-/* Step 6: move the triangles of bins 0..s->bin of axis s->s.axis to the front (refs
- * and idx alike) and return how many there are (always s->s.left_count); also
- * the children's centroid bounds, for their step 2. */
-uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const binned_split *s, const box4 *cb,
-                          int k, box4 *left_cb, box4 *right_cb);
+/* Step 6: move the triangles of bins 0..s->bin of axis s->s.axis (binned by s->ax)
+ * to the front (refs and idx alike) and return how many there are (always
+ * s->s.left_count); also the children's centroid bounds, for their step 2. */
+uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const binned_split *s, box4 *left_cb,
+                          box4 *right_cb);
 
 /* --- Nodes as tasks (binning.c builds them one after another, binning_threads.c
  * on several threads) -------------------------------------------------------------- */
