@@ -68,7 +68,11 @@ const char *tri_test_name(tri_test test);
  * the distance: as many roundings either way, and one multiply less on the path
  * from a box's load to its answer (bunny and dragon, random and primary rays, 2-4%
  * faster in a throwaway loop, the same answers). rd * pad cannot overflow: |rd| is
- * at most 2^127 where it is finite (ray.h, rs). */
+ * at most 2^127 where it is finite (rs, above). Where |d| is 2^126 or more, rd is
+ * subnormal, keeps fewer digits, and neither form keeps Ize's guarantee: of 200,000
+ * rays with such directions through a box's centre, the unpadded test missed 446
+ * boxes (676 with the distance multiplied by the pad). Traversal's box pad (bvh.c,
+ * box_pad) covers that: no such miss in 3M rays (a review, 2026-12-18). */
 #define SLAB_FAR_PAD (1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f))
 
 /* The interval end given to the slab test is widened by this factor. A node's box

@@ -191,7 +191,8 @@ void bin_set_clear(bin_set *bins);
  * one centre) has no centroid plane: binned_split_task then bins it by the boxes'
  * lower corners instead. refs_key_corners puts each lower corner in place of the
  * centroid and gives their bounds in kb; it returns 0, changing nothing, when
- * the corners coincide too (the boxes are then one box). refs_key_centroid puts
+ * the corners coincide too (then the boxes differ at most by the rounding of their
+ * centres, and the node stays a leaf). refs_key_centroid puts
  * the common centroid c back (binning_refs.c). */
 int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb);
 void refs_key_centroid(prim_ref *refs, uint32_t count, const float c[4]);

@@ -43,7 +43,8 @@ void bin_set_clear(bin_set *bins)
 int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb)
 {
     /* The boxes' lower corners have no extent either: the boxes are the same box
-     * (centre and lower corner fix the upper one), and no plane can part them. */
+     * (centre and lower corner fix the upper one, up to the centre's rounding),
+     * and no plane can part them. */
     box4 b = box4_empty();
     for (uint32_t i = 0; i < count; i++) b = box4_add_point(b, refs[i].box.lo);
     if (!(b.hi[0] > b.lo[0] || b.hi[1] > b.lo[1] || b.hi[2] > b.lo[2])) return 0;
