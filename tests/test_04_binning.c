@@ -226,6 +226,22 @@ END_TEST
  * random permutations of 0..n-1), of random small shapes: with K > n-1 bins, two
  * neighbouring centroids are a whole bin width apart or more, so every plane the
  * sweep tries, the bins try too. */
+/* The SAH cost of lesson 04's tree over m (k bins, adaptive or not) and of lesson
+ * 02's full sweep, both terminated by lesson 03's rule. */
+static void binned_and_sweep_sah(const mesh *m, int k, int adaptive, double *binned, double *sweep)
+{
+    bvh a, b;
+    char err[256];
+    binned_options bo = { SAH_DEFAULT, k, 1, adaptive };
+    sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
+    ck_assert_msg(build_binned(&a, m, &bo, err, sizeof err) == 0, "%s", err);
+    ck_assert_msg(build_sweep(&b, m, &so, err, sizeof err) == 0, "%s", err);
+    *binned = bvh_sah_cost(&a, SAH_DEFAULT);
+    *sweep = bvh_sah_cost(&b, SAH_DEFAULT);
+    bvh_free(&a);
+    bvh_free(&b);
+}
+
 static void make_grid_centroids(mesh *m, uint32_t n, uint64_t seed)
 {
     ck_assert_int_eq(mesh_alloc(m, n), 0);
@@ -274,16 +290,9 @@ START_TEST(test_enough_bins_equal_the_sweep)
             ck_assert_msg(fabs(got.s.cost - sweep.cost) <= 1e-6 * sweep.cost, "n=%u seed=%llu: binned %.9g, sweep %.9g",
                           n, (unsigned long long)seed, got.s.cost, sweep.cost);
             /* And the whole tree, both terminated by lesson 03's rule. */
-            bvh a, b;
-            char err[256];
-            binned_options bo = { SAH_DEFAULT, k, 1, 0 };
-            sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
-            ck_assert_msg(build_binned(&a, &m, &bo, err, sizeof err) == 0, "%s", err);
-            ck_assert_msg(build_sweep(&b, &m, &so, err, sizeof err) == 0, "%s", err);
-            double sa = bvh_sah_cost(&a, SAH_DEFAULT), sb = bvh_sah_cost(&b, SAH_DEFAULT);
+            double sa, sb;
+            binned_and_sweep_sah(&m, k, 0, &sa, &sb);
             ck_assert_msg(fabs(sa - sb) <= 1e-6 * sb, "n=%u: tree SAH binned %.9g, sweep %.9g", n, sa, sb);
-            bvh_free(&a);
-            bvh_free(&b);
             free(refs);
             free(idx);
             mesh_free(&m);
@@ -520,15 +529,9 @@ START_TEST(test_tiny_scales_bin_as_well_as_the_sweep)
             m->tris[i].v2 = v3_scale(m->tris[i].v2, scales[q]);
         }
         mesh_update_centroids(m);
-        bvh a, b;
-        binned_options bo = { SAH_DEFAULT, BINS_DEFAULT, 1, 1 };
-        sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
-        ck_assert_msg(build_binned(&a, m, &bo, err, sizeof err) == 0, "%s", err);
-        ck_assert_msg(build_sweep(&b, m, &so, err, sizeof err) == 0, "%s", err);
-        double sa = bvh_sah_cost(&a, SAH_DEFAULT), sb = bvh_sah_cost(&b, SAH_DEFAULT);
+        double sa, sb;
+        binned_and_sweep_sah(m, BINS_DEFAULT, 1, &sa, &sb);
         ck_assert_msg(sa <= 1.02 * sb, "scale %g: binned SAH %.6g, sweep %.6g", (double)scales[q], sa, sb);
-        bvh_free(&a);
-        bvh_free(&b);
         check_tree(m, "tiny sphere", BINS_DEFAULT, 1, 1);
         scene_free(&s);
     }
@@ -553,16 +556,10 @@ START_TEST(test_common_centroid_split_by_corners)
         m.tris[i].v2 = v3(0.0f, up, 0.0f);
     }
     mesh_update_centroids(&m);
-    bvh a, b;
-    char err[256];
-    binned_options bo = { SAH_DEFAULT, BINS_DEFAULT, 1, 1 };
-    sweep_options so = { SAH_DEFAULT, 0, leaf_rule_sah, NULL };
-    ck_assert_msg(build_binned(&a, &m, &bo, err, sizeof err) == 0, "%s", err);
-    ck_assert_msg(build_sweep(&b, &m, &so, err, sizeof err) == 0, "%s", err);
-    double sa = bvh_sah_cost(&a, SAH_DEFAULT), sb = bvh_sah_cost(&b, SAH_DEFAULT);
-    ck_assert_msg(a.nodes_used > 1 && sa <= sb, "binned SAH %.6g (%u nodes), sweep %.6g", sa, a.nodes_used, sb);
-    bvh_free(&a);
-    bvh_free(&b);
+    double sa, sb;
+    binned_and_sweep_sah(&m, BINS_DEFAULT, 1, &sa, &sb);
+    /* One leaf would cost its n triangles (C_isect = 1). */
+    ck_assert_msg(sa < 0.5 * n && sa <= sb, "binned SAH %.6g (one leaf: %u), sweep %.6g", sa, n, sb);
     for (int q = 0; q < NKS; q += 5) check_tree(&m, "common centroid", ks[q], 1, 0);
     check_tree(&m, "common centroid", BINS_DEFAULT, 1, 1);
     mesh_free(&m);
