@@ -32,18 +32,6 @@
 #include <string.h>
 #include "binning.h"
 
-/* The index of the lowest set bit of u (u != 0). */
-static inline int lowest_bit(uint64_t u)
-{
-#if defined(__GNUC__)
-    return __builtin_ctzll(u);
-#else
-    int i = 0;
-    while (!(u & 1)) { u >>= 1; i++; }
-    return i;
-#endif
-}
-
 /* Keep the plane if it beats the best so far (ties: the first one stays). */
 static inline void consider(binned_split *best, double *best_sum, double sum, int axis, uint32_t left, int bin)
 {

@@ -118,6 +118,19 @@ static inline int bin_index(bin_axis a, float c)
     return (int)(b < a.last ? b : a.last);
 }
 
+/* The index of the lowest set bit of u (u != 0): the sweep walks a node's occupied
+ * bins through a bit mask (binning.c). */
+static inline int lowest_bit(uint64_t u)
+{
+#if defined(__GNUC__)
+    return __builtin_ctzll(u);
+#else
+    int i = 0;
+    while (!(u & 1)) { u >>= 1; i++; }
+    return i;
+#endif
+}
+
 /* --- Boxes -------------------------------------------------------------------
  *
  * A box with a fourth lane that nothing reads (0 in the boxes we fill): growing
