@@ -23,8 +23,8 @@
  *   bins when that split is not worth it (most of them do);
  * - optionally (binned_options.adaptive), a small node gets fewer bins than K
  *   (node_bins in binning.h): its sweep then costs less, for a slightly worse tree.
- * binning_refs.c makes the prim_refs (and the root's steps 1 and 2), and
- * binning_threads.c builds the same tree on several threads.
+ * binning_refs.c makes the prim_refs (and the root's steps 1 and 2) and swaps in
+ * the corner keys; binning_threads.c builds the same tree on several threads.
  * Lecture: slides 28-32. The driver is main.c, the benchmark bench.c. */
 #include <assert.h>
 #include <stdio.h>
