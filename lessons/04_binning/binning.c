@@ -197,14 +197,14 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     int k = node_bins(B->k, B->adaptive, count);
     binned_split s = binned_best_split(refs, count, area, &t->cb, k, B->p, bins);
     /* No centroid extent on any axis: bin the lower corners instead (binning.h), in
-     * the same steps 3 to 6, then put the common centroid back. */
+     * the same steps 3 to 6. The children's centroids are still the one point. */
     box4 key = t->cb;
     int corners = s.s.axis < 0 && refs_key_corners(refs, count, &key);
     if (corners) s = binned_best_split(refs, count, area, &key, k, B->p, bins);
     binned_task l, r;
     int split = sah_split_worth_it(B->p, &s.s, count);         /* lesson 03's rule */
     uint32_t left = split ? binned_partition(refs, B->b->tri_idx + first, count, &s, &l.cb, &r.cb) : 0;
-    if (corners) { refs_key_centroid(refs, count, t->cb.lo); l.cb = r.cb = t->cb; }
+    if (corners) l.cb = r.cb = t->cb;
     if (!split) return 0;
     assert(left == s.s.left_count);
     /* With consistent bins neither side can be empty; never make an empty child. */

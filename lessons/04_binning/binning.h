@@ -173,7 +173,9 @@ static inline double half_area(const box4 *b)
  * order: refs[i] describes triangle tri_idx[i]. */
 typedef struct {
     box4 box;             /* the triangle's bounds */
-    float c[4];           /* its centroid, the mesh's (its box's centre); c[3] = 0 */
+    float c[4];           /* the point it is binned by, c[3] = 0: its centroid (the mesh's,
+                           * its box's centre), or below a node whose centroids
+                           * coincide, its lower corner (refs_key_corners) */
 } prim_ref;
 
 /* The bins of all three axes of one node. */
@@ -205,10 +207,9 @@ void bin_set_clear(bin_set *bins);
  * lower corners instead. refs_key_corners puts each lower corner in place of the
  * centroid and gives their bounds in kb; it returns 0, changing nothing, when
  * the corners coincide too (then the boxes differ at most by the rounding of their
- * centres, and the node stays a leaf). refs_key_centroid puts
- * the common centroid c back (binning_refs.c). */
+ * centres, and the node stays a leaf). The corners stay: every node below has the
+ * same common centroid, so it comes here again (binning_refs.c). */
 int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb);
-void refs_key_centroid(prim_ref *refs, uint32_t count, const float c[4]);
 binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area, const box4 *cb, int k,
                                sah_params p, bin_set *bins);
 /* Step 6: move the triangles of bins 0..s->bin of axis s->s.axis (binned by s->ax)

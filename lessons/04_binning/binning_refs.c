@@ -3,7 +3,8 @@
  * Before the first node is binned, every triangle's box and centroid are copied out
  * of the mesh into a prim_ref (binning.h says why); the same pass gives the root its
  * step 1 (the bounds of the boxes) and step 2 (the bounds of the centroids). A
- * node's own steps 1 to 6 are in binning.c. */
+ * node's own steps 1 to 6 are in binning.c; a node whose centroids coincide is
+ * binned by its boxes' lower corners, which refs_key_corners puts in their place. */
 #include <string.h>
 #include "binning.h"
 
@@ -51,9 +52,4 @@ int refs_key_corners(prim_ref *refs, uint32_t count, box4 *kb)
     for (uint32_t i = 0; i < count; i++) memcpy(refs[i].c, refs[i].box.lo, sizeof refs[i].c);
     *kb = b;
     return 1;
-}
-
-void refs_key_centroid(prim_ref *refs, uint32_t count, const float c[4])
-{
-    for (uint32_t i = 0; i < count; i++) memcpy(refs[i].c, c, sizeof refs[i].c);
 }
