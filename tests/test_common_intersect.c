@@ -431,6 +431,38 @@ START_TEST(test_watertight_exact_zero)
 }
 END_TEST
 
+/* The watertight test's set-up (ray_make), against its definition (Woop et al. 2013,
+ * section 3): kz is the axis of largest |d| (on a tie the first of x, y, z), kx and ky
+ * follow it cyclically, and swap when d[kz] < 0. Every assignment of magnitudes 1, 2, 3
+ * (with ties: 1 and 2 only) and of signs to the axes, -0 for a zero among them. */
+START_TEST(test_watertight_setup)
+{
+    static const float mags[] = { 0.0f, 1.0f, 2.0f, 3.0f };
+    int checked = 0;
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++)
+            for (int c = 0; c < 4; c++)
+                for (int signs = 0; signs < 8; signs++) {
+                    float dv[3] = { mags[a], mags[b], mags[c] };
+                    if (dv[0] == 0.0f && dv[1] == 0.0f && dv[2] == 0.0f) continue;   /* no direction */
+                    for (int k = 0; k < 3; k++)
+                        if (signs >> k & 1) dv[k] = -dv[k];
+                    ray r = ray_make(v3(0, 0, 0), v3(dv[0], dv[1], dv[2]));
+                    int kz = 0;
+                    for (int k = 1; k < 3; k++)
+                        if (fabsf(dv[k]) > fabsf(dv[kz])) kz = k;
+                    int kx = (kz + 1) % 3, ky = (kz + 2) % 3;
+                    if (dv[kz] < 0.0f) { int t = kx; kx = ky; ky = t; }
+                    ck_assert_msg(r.kz == kz && r.kx == kx && r.ky == ky,
+                                  "d = (%g, %g, %g): k = (%d, %d, %d), expected (%d, %d, %d)", dv[0], dv[1], dv[2],
+                                  r.kx, r.ky, r.kz, kx, ky, kz);
+                    ck_assert(r.sz == 1.0f / dv[kz] && r.sx == dv[kx] / dv[kz] && r.sy == dv[ky] / dv[kz]);
+                    checked++;
+                }
+    ck_assert_int_eq(checked, 63 * 8);
+}
+END_TEST
+
 /* A closed octahedron, axis-aligned (_i = 0: exact vertices, many exact zeros) or
  * rotated (_i = 1); rays from outside, near the outward direction so that each one
  * enters, aimed at its vertices and at midpoints and random points of its edges. */
@@ -936,6 +968,7 @@ TCase *tcase_intersect(void)
     tcase_add_loop_test(tc, test_tri_near_edge, 0, 2);
     tcase_add_loop_test(tc, test_watertight_grid, 0, 2);
     tcase_add_test(tc, test_watertight_exact_zero);
+    tcase_add_test(tc, test_watertight_setup);
     tcase_add_loop_test(tc, test_watertight_octahedron, 0, 2);
     tcase_add_test(tc, test_slab_basic);
     tcase_add_test(tc, test_slab_tmax);
