@@ -76,22 +76,14 @@ help:
 
 deps: $(BUILD)/config.mk
 
-$(BUILD)/config.mk: .ci/deps
+$(BUILD)/config.mk: .ci/deps .ci/embree-flags
 	@mkdir -p $(@D)
 	@sh .ci/deps
 	@{ echo "PKG_CFLAGS := $$(pkg-config --cflags libpng glfw3 osmesa gl)"; \
 	   echo "PKG_LIBS := $$(pkg-config --libs libpng glfw3 osmesa)"; \
 	   echo "CHECK_CFLAGS := $$(pkg-config --cflags check)"; \
 	   echo "CHECK_LIBS := $$(pkg-config --libs check)"; \
-	   if pkg-config --exists embree3 2>/dev/null; then \
-	     echo "EMBREE_CFLAGS := -DHAVE_EMBREE $$(pkg-config --cflags embree3)"; \
-	     echo "EMBREE_LIBS := $$(pkg-config --libs embree3)"; \
-	   elif printf '#include <embree3/rtcore.h>\nint main(void) { return rtcNewDevice(0) == 0; }\n' | \
-	        $(CC) -x c - -lembree3 -o $(@D)/embree-probe 2>/dev/null; then \
-	     echo "EMBREE_CFLAGS := -DHAVE_EMBREE"; echo "EMBREE_LIBS := -lembree3"; fi; \
-	   rm -f $(@D)/embree-probe; \
-	   if pkg-config --exists embree3 2>/dev/null || [ -e /usr/include/embree3/rtcore.h ]; then \
-	     echo "# embree3 header: present"; else echo "# embree3 header: absent"; fi; } > $@
+	   sh .ci/embree-flags "$(CC)" $(@D); } > $@
 
 $(BUILD)/%.o: %.c $(BUILD)/config.mk
 	@mkdir -p $(@D)

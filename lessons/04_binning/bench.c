@@ -1,4 +1,4 @@
-/* BENCH 04 - the binned build against Intel Embree 3, on one thread and on two, and
+/* BENCH 04 - the binned build against Intel Embree 3 (or 4), on one thread and on two, and
  * traversal of the tree against Embree's, from one run on one machine.
  *
  * Prints, per mesh (the four real meshes and 1M random triangles):
@@ -29,7 +29,10 @@
  * each round ours and Embree's run back to back, so that a slow spell of the shared
  * machine slows both: ratios are the medians of the rounds' ratios. Every timed tree
  * is checked with bvh_validate. Without Embree (libembree-dev, built with
- * -DHAVE_EMBREE) the Embree columns say so and the rest still runs.
+ * -DHAVE_EMBREE=3 and -lembree3, or -DHAVE_EMBREE=4 and -lembree4: Debian 12 has
+ * Embree 3, Debian 13 Embree 4; .ci/embree-flags finds which) the Embree columns say
+ * so and the rest still runs. The two differ here only in rtcIntersect1, which lost
+ * its context argument in Embree 4.
  * At the end it tallies the issue's targets over the scenes of the run: which scenes
  * meet each, and the figures of those that do not.
  * Run:     make bench (which installs libembree-dev where it can, fetches the real
@@ -49,7 +52,11 @@
 #include "common/scene.h"
 #include "lessons/04_binning/binning.h"
 #ifdef HAVE_EMBREE
+#if HAVE_EMBREE == 4
+#include <embree4/rtcore.h>
+#else
 #include <embree3/rtcore.h>
+#endif
 #endif
 
 #define REPS 7
@@ -392,8 +399,14 @@ typedef struct { RTCScene s; const ray_in *rays; size_t n; hit *hits; } embree_t
 static void run_embree_trace(void *ctx)
 {
     embree_trace *t = ctx;
+    /* Both set the flag for incoherent rays, which both versions take by default. */
+#if RTC_VERSION_MAJOR < 4
     struct RTCIntersectContext ic;
     rtcInitIntersectContext(&ic);
+#else
+    struct RTCIntersectArguments args;
+    rtcInitIntersectArguments(&args);
+#endif
     for (size_t i = 0; i < t->n; i++) {
         struct RTCRayHit rh;
         rh.ray.org_x = t->rays[i].o.x; rh.ray.org_y = t->rays[i].o.y; rh.ray.org_z = t->rays[i].o.z;
@@ -405,7 +418,11 @@ static void run_embree_trace(void *ctx)
         rh.ray.flags = 0;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+#if RTC_VERSION_MAJOR < 4
         rtcIntersect1(t->s, &ic, &rh);
+#else
+        rtcIntersect1(t->s, &rh, &args);
+#endif
         t->hits[i] = hit_none(INFINITY);
         if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) { t->hits[i].t = rh.ray.tfar; t->hits[i].prim = rh.hit.primID; }
     }
@@ -584,7 +601,7 @@ int main(int argc, char **argv)
     printf("%s\n", dev_sse2 ? "" : "; no SSE2-only device (isa=sse2 refused)");
 #else
     (void)embree_verbose;
-    printf("Embree: not available (build with -DHAVE_EMBREE and -lembree3; see the header); ours only, and\n"
+    printf("Embree: not available (build with -DHAVE_EMBREE=3 and -lembree3, or =4 and -lembree4; see the header); ours only, and\n"
            "\"disagree\" compares our two triangle tests with each other\n");
 #endif
     printf("binned build: K = %d bins, adaptive (min(K, 4 + N/5) at a node of N), SAH termination (lesson 03),\n"
