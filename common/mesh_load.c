@@ -290,16 +290,15 @@ static int int_len(const char *s)
 }
 
 /* Past the texture and normal indices of a face's vertex reference (v, v/vt,
- * v/vt/vn or v//vn, s just after v), or NULL when they are malformed. Their values
- * are not needed, only the form. */
+ * v/vt/vn or v//vn, s just after v). Their values are not needed, only the form.
+ * A field may be empty, as some exporters write it (1/1/, 1//, 1/): the caller
+ * then refuses whatever still follows that is not a blank. */
 static char *obj_ref_rest(char *s)
 {
     if (*s != '/') return s;
-    int vt = int_len(++s);
-    s += vt;
-    if (*s != '/') return vt ? s : NULL;
-    int vn = int_len(++s);
-    return vn ? s + vn : NULL;
+    s += int_len(s + 1) + 1;            /* vt, if any */
+    if (*s != '/') return s;
+    return s + int_len(s + 1) + 1;      /* vn, if any */
 }
 
 static int obj_face(reader *r, char *s, work *w)

@@ -97,8 +97,10 @@ START_TEST(obj_face_forms)
 {
     mesh m = load_ok("forms.obj", TRI_VERTS "vt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
                      "f 1/1 2/2 3/3\nf 1//1 2//1 3//1\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 2//1 3\n"
-                     "f 1/-3/-1 2/+2/1 -1//-1\n", 5);
-    for (int i = 0; i < 5; i++)
+                     "f 1/-3/-1 2/+2/1 -1//-1\n"
+                     /* empty fields, as some exporters write them */
+                     "f 1/1/ 2/2/ 3/3/\nf 1// 2// 3//\nf 1/ 2/ 3/\n", 8);
+    for (int i = 0; i < 8; i++)
         ck_assert(vec_eq(m.tris[i].v0, 0, 0, 0) && vec_eq(m.tris[i].v1, 1, 0, 0) &&
                   vec_eq(m.tris[i].v2, 0, 1, 0));
     mesh_free(&m);
@@ -283,8 +285,9 @@ START_TEST(obj_bad_indices)
     fail_text("x.obj", TRI_VERTS "f 1 2 x\n", ":4:", "bad vertex index 'x'");
     fail_text("3x.obj", TRI_VERTS "f 1 2 3x\n", ":4:", "bad vertex index '3x'");
     fail_text("slash.obj", TRI_VERTS "f 1 2 3/a\n", ":4:", "bad vertex reference '3/a'");
-    /* The texture and normal parts must be indices too, in one of the four forms. */
-    static const char *const refs[] = { "1/-/+", "1/", "1/2/", "1//", "1///2", "1/2/3/4", "1/+", "1/2//3" };
+    /* The texture and normal parts must be indices too (or empty), in one of the four
+     * forms. */
+    static const char *const refs[] = { "1/-/+", "1///2", "1/2/3/4", "1/+", "1/2//3", "1/2/x", "1//-" };
     for (size_t i = 0; i < sizeof refs / sizeof *refs; i++) {
         char text[128], why[64];
         snprintf(text, sizeof text, TRI_VERTS "f %s 2 3\n", refs[i]);
