@@ -1,6 +1,7 @@
 /* ray.c - ray set-up and the two ray/triangle tests. */
 #include <float.h>
 #include <math.h>
+#include <string.h>
 #include "ray.h"
 
 static float safe_recip(float x) { return x != 0.0f ? 1.0f / x : copysignf(INFINITY, x); }
@@ -278,7 +279,19 @@ int tri_intersect_watertight(const ray *r, const tri *tr, uint32_t prim, hit *h)
         double xy[6] = { ax, ay, bx, by, cx, cy }, z[3] = { az, bz, cz };
         return watertight_rare(r, tr, prim, h, xy, z);
     }
-    if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return 0;
+    /* Past the test above, u, v and w are finite and not 0 (an inf or NaN among them
+     * makes det inf or NaN), so their sign bits alone say on which side of each edge
+     * the ray passes: a hit when all three agree. Tested on the bits in one branch:
+     * the comparisons each way made up to six branches, which rays that mostly miss
+     * their triangles mispredict. A throwaway loop, two alternating pairs on one CPU,
+     * the same answers: random rays +10% on the dragon (2.75 against 2.51 Mrays/s),
+     * +6-7% on the bunny and the cow, +11% on the elk; primary rays +3% on the dragon,
+     * +2% on the 1M random triangles. */
+    uint32_t bu, bv, bw;
+    memcpy(&bu, &u, sizeof bu);
+    memcpy(&bv, &v, sizeof bv);
+    memcpy(&bw, &w, sizeof bw);
+    if (((bu ^ bv) | (bv ^ bw)) >> 31) return 0;
     /* No test of the sign of the scaled distance u*az + v*bz + w*cz here: in float it
      * cancels away on slivers and on origins near the plane, and over- or underflows
      * with the cube of the size (each of these measured missing hits in front of the
