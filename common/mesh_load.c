@@ -311,7 +311,7 @@ static int obj_face(reader *r, char *s, work *w)
         long long i;
         if (load_parse_int(r, &s, &i, "vertex index", 1)) return -1;
         s = obj_ref_rest(s);
-        if (!s || (*s && !is_blank((unsigned char)*s)))
+        if (*s && !is_blank((unsigned char)*s))
             return load_fail(r, "bad vertex reference '%.*s'", tok_len(tok), tok);
         unsigned long long v;   /* 0-based */
         if (i == 0) return load_fail(r, "vertex index 0 (OBJ indices start at 1)");

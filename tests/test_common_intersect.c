@@ -432,9 +432,11 @@ START_TEST(test_watertight_exact_zero)
 END_TEST
 
 /* The watertight test's set-up (ray_make), against its definition (Woop et al. 2013,
- * section 3): kz is the axis of largest |d| (on a tie the first of x, y, z), kx and ky
- * follow it cyclically, and swap when d[kz] < 0. Every assignment of magnitudes 1, 2, 3
- * (with ties: 1 and 2 only) and of signs to the axes, -0 for a zero among them. */
+ * section 3): kz is the axis of largest |d|, kx and ky follow it cyclically, and swap
+ * when d[kz] < 0. On a tie kz is the first of x, y, z (this code's rule; the paper
+ * leaves it open). Every direction with components of magnitude 0, 1, 2 or 3 (so every
+ * kind of tie) and every sign, -0 for a zero among them. A wrong swap would not show
+ * in the hits: both windings pass the sign test alike. */
 START_TEST(test_watertight_setup)
 {
     static const float mags[] = { 0.0f, 1.0f, 2.0f, 3.0f };
