@@ -93,6 +93,10 @@ $(BUILD)/tests/%.o: tests/%.c $(BUILD)/config.mk
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CHECK_CFLAGS) $(WARN) $(CFLAGS) -MMD -MP -c $< -o $@
 
+# Objects that only pattern rules name (the benches', the test suites') are
+# intermediate to make, which deleted them after a fresh build and compiled them
+# again the next time: keep every file built.
+.SECONDARY:
 .SECONDEXPANSION:
 $(LESSON_BINS): $(BUILD)/%: $$(call ideas_upto,%) $(BUILD)/lessons/%/main.o $(COMMON_OBJ)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
