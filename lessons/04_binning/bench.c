@@ -129,7 +129,7 @@ static int build_ours_once(const mesh *m, int threads, build_time *t, const bvh 
     if (ref && !bvh_equal(&b, ref)) { fprintf(stderr, "the builds differ (%d threads)\n", threads); rc = -1; }
     if (ref) bvh_free(&b);
     else *keep = b;
-    if (threads > 1 && pinned_cpu >= 0) harness_pin();
+    if (threads > 1 && pinned_cpu >= 0) harness_pin_to(pinned_cpu);
     return rc;
 }
 
@@ -171,7 +171,7 @@ static int time_builds(const mesh *m, bvh *keep, other_build theirs, void *ctx, 
             bad |= build_ours_once(m, 1, &warm, keep, NULL);
             bad |= build_ours_once(m, 1, &other, keep, NULL);
             if (other.wall < fastest) fastest = other.wall;
-            harness_pin();
+            harness_pin_to(pinned_cpu);
         }
         f1[k] = t1.faults; fe[k] = te.faults;
         w1[k] = t1.wall; c1[k] = t1.cpu; w2[k] = t2.wall; c2[k] = t2.cpu; we[k] = te.wall; ce[k] = te.cpu;
@@ -735,8 +735,9 @@ int main(int argc, char **argv)
            "our mt", "our mt",
 #endif
            AGREE_SAMPLE, JUDGE_GRAZE);
-    /* The verdicts, from this run's figures above (the speed ratios are medians of
-     * rounds, and move by about 0.01-0.03 between runs on this shared machine). */
+    /* The verdicts, from this run's figures above. The speed ratios are medians of
+     * rounds and still move between runs on this shared machine: the elephant's build
+     * read 1.01 and 1.08 in two whole runs of 2026-12-23. */
     printf("\nthe issue's targets, in this run (scenes that meet each, of the scenes measured):\n");
     target_print(&build_speed);
     target_print(&build_sah);
