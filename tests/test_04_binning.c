@@ -34,6 +34,11 @@ static void check_bins(const float *c, int n, int k)
         int b = bin_index(ax, c[i]);
         ck_assert_msg(b >= 0 && b < k, "K=%d: centroid %.9g in [%.9g, %.9g] got bin %d", k, c[i], lo, hi, b);
         if (c[i] >= prev_c) ck_assert_msg(b >= prev, "K=%d: bins decrease at %.9g", k, c[i]);
+        /* Step 6's form (bin_left_of) gives the same side for planes around the bin. */
+        for (int last = b - 1; last <= b; last++)
+            if (last >= 0 && last <= k - 2)
+                ck_assert_msg(bin_left_of(ax, c[i], (float)(last + 1)) == (b <= last),
+                              "K=%d: centroid %a in bin %d, plane after bin %d: sides differ", k, c[i], b, last);
         prev = b;
         prev_c = c[i];
     }
@@ -80,6 +85,30 @@ START_TEST(test_bin_index_in_range)
         float a = (float)(mant * scale);
         float pair[2] = { a, nextafterf(a, INFINITY) };
         check_bins(pair, 2, ks[rep % NKS]);
+    }
+}
+END_TEST
+
+/* bin_left_of against bin_index <= last on every plane, where the clamp is taken or
+ * the coordinate is not a number: past the top, inf (an extent beyond FLT_MAX) and
+ * NaN (never a centroid here: the build refuses them, but the rule holds). */
+START_TEST(test_partition_side_is_bin_index_side)
+{
+    rng r = rng_seed(43);
+    for (int q = 0; q < NKS; q++) {
+        int k = ks[q];
+        bin_axis axes[3] = { bin_axis_make(0.0f, 1.0f, k), bin_axis_make(-3e38f, 3e38f, k),
+                             bin_axis_make(1e7f, 1e7f + 1.0f, k) };
+        for (int x = 0; x < 3; x++) {
+            bin_axis ax = axes[x];
+            float cs[8] = { ax.cmin, nextafterf(ax.cmin, INFINITY), 0.5f, 3e38f, INFINITY, NAN, 0.0f, 0.0f };
+            cs[6] = rng_range(&r, ax.cmin, x == 1 ? 3e38f : ax.cmin + 1.0f);
+            cs[7] = x == 1 ? 3e38f : ax.cmin + 1.0f;             /* the top of the range */
+            for (int i = 0; i < 8; i++)
+                for (int last = 0; last <= k - 2; last++)
+                    ck_assert_msg(bin_left_of(ax, cs[i], (float)(last + 1)) == (bin_index(ax, cs[i]) <= last),
+                                  "K=%d axis %d: c = %a, plane after bin %d: sides differ", k, x, cs[i], last);
+        }
     }
 }
 END_TEST
@@ -688,6 +717,7 @@ int main(void)
     TCase *tc = tcase_create("binning");
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, test_bin_index_in_range);
+    tcase_add_test(tc, test_partition_side_is_bin_index_side);
     tcase_add_test(tc, test_naive_reciprocal_goes_out_of_range);
     tcase_add_test(tc, test_split_is_best_binned_plane_and_partition_matches);
     tcase_add_test(tc, test_enough_bins_equal_the_sweep);

@@ -18,7 +18,8 @@
  *   out of the bins;
  * - only the bins a node occupies are swept and cleared, so that the many small
  *   nodes near the leaves cost little even with many bins;
- * - the partition has no data-dependent branch;
+ * - the partition has no data-dependent branch (it asks bin_left_of, which has no
+ *   clamp to compile into one);
  * - a node of two triangles, which has one split only, becomes a leaf without
  *   bins when that split is not worth it (most of them do);
  * - optionally (binned_options.adaptive), a small node gets fewer bins than K
@@ -146,19 +147,22 @@ uint32_t binned_partition(prim_ref *refs, uint32_t *idx, uint32_t count, const b
                           box4 *right_cb)
 {
     /* Step 6: use the best position, through the same bins as the binning (the same
-     * bin_axis, not one made again), never a comparison with a plane position: a
-     * plane computed in floating point can disagree with the bins about a centroid
-     * right next to it, and the children would not be the ones scored
-     * (test_04_binning checks that they are). */
-    int a = s->s.axis, last = s->bin;
+     * bin_axis and bin coordinate, not ones made again: bin_left_of in binning.h),
+     * never a comparison with a plane's position in space: a plane computed in
+     * floating point can disagree with the bins about a centroid right next to it,
+     * and the children would not be the ones scored (test_04_binning checks that
+     * they are). */
+    int a = s->s.axis;
     bin_axis ax = s->ax;
+    assert(s->bin >= 0 && s->bin < (int)ax.last);          /* some bin lies right of the plane */
+    const float last_plus_one = (float)(s->bin + 1);
     /* Lomuto's scheme without a branch: every triangle is swapped to the end of the
      * left part, which only grows when the triangle belongs there. Which side a
      * triangle goes to is hard to predict, and a mispredicted branch costs more than
      * the copy. */
     uint32_t j = 0;
     for (uint32_t i = 0; i < count; i++) {
-        int go_left = bin_index(ax, refs[i].c[a]) <= last;
+        int go_left = bin_left_of(ax, refs[i].c[a], last_plus_one);
         prim_ref t = refs[i];
         uint32_t ti = idx[i];
         refs[i] = refs[j]; idx[i] = idx[j];

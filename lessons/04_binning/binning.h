@@ -97,8 +97,9 @@ size_t build_binned_peak_bytes(uint32_t n, int threads);
  * comparison (one minss) that also catches them. Rounding is monotone, so a larger
  * c never gets a smaller bin, and c == cmin always gets bin 0.
  *
- * Binning and partitioning both call bin_index, so a triangle always goes to the
- * side of the bin it was counted in: the children are exactly the ones scored. */
+ * Binning and partitioning both start from bin_coord (the partition through
+ * bin_left_of, below), so a triangle always goes to the side of the bin it was
+ * counted in: the children are exactly the ones scored. */
 typedef struct { float cmin, pre, scale, last; } bin_axis;
 
 static inline bin_axis bin_axis_make(float cmin, float cmax, int k)
@@ -112,10 +113,29 @@ static inline bin_axis bin_axis_make(float cmin, float cmax, int k)
     }
     return a;       /* extent 0: every centroid goes to bin 0 */
 }
+/* The bin coordinate before its floor: what both questions below are asked of. */
+static inline float bin_coord(bin_axis a, float c)
+{
+    return (c - a.cmin) * a.pre * a.scale;
+}
 static inline int bin_index(bin_axis a, float c)
 {
-    float b = (c - a.cmin) * a.pre * a.scale;
+    float b = bin_coord(a, c);
     return (int)(b < a.last ? b : a.last);
+}
+/* Step 6 asks, of each centroid, whether it lies left of the plane after bin `last`
+ * (0 <= last <= K-2): bin_index(a, c) <= last. For the same coordinate b that is
+ * b < last + 1: the floor of b is at most `last` exactly when b is below last + 1
+ * (and every b below 0 is too), and a b that the clamp takes to K-1, inf and NaN
+ * among them, fails both tests, since last + 1 <= K-1. So this is the same answer
+ * without the clamp and the conversion; the partition passes last + 1 as a float
+ * (exact: at most 256). gcc 12 compiled the clamp there into a branch: with the
+ * comparison the elephant's build took 20.9 ms instead of 23.0, the cow's 1.11
+ * instead of 1.25 (the same trees; README, Benchmarks). test_04_binning checks
+ * the two forms agree, at the range's ends, on inf and on NaN. */
+static inline int bin_left_of(bin_axis a, float c, float last_plus_one)
+{
+    return bin_coord(a, c) < last_plus_one;
 }
 
 /* The index of the lowest set bit of u (u != 0): the sweep walks a node's occupied
