@@ -737,7 +737,8 @@ int main(int argc, char **argv)
            AGREE_SAMPLE, JUDGE_GRAZE);
     /* The verdicts, from this run's figures above. The speed ratios are medians of
      * rounds and still move between runs on this shared machine: the elephant's build
-     * read 1.01 and 1.08 in two whole runs of 2026-12-23. */
+     * read 1.01 and 1.08 in two whole runs of 2026-12-23 with the same code, and 0.91
+     * in two after the partition's change of 2026-12-24. */
     printf("\nthe issue's targets, in this run (scenes that meet each, of the scenes measured):\n");
     target_print(&build_speed);
     target_print(&build_sah);
