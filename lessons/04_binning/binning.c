@@ -125,15 +125,21 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
             }
             nocc[a] = m;
         }
-        /* The children's boxes are the unions of the bins on either side. Then
-         * leave the bins empty for the next node: only the occupied ones need it. */
+        /* The children's boxes are the unions of the best axis's bins on either
+         * side (the plane lies after an occupied bin with another one after it, so
+         * the first loop stops inside occ). Then leave the bins empty for the next
+         * node: only the occupied ones need it. Two plain loops for the boxes, not a
+         * test per bin inside the clearing: 1-2% faster on the cow, elk and bull. */
+        if (best.s.axis >= 0) {
+            int a = best.s.axis, q = 0;
+            for (; occ[a][q] <= best.bin; q++) best.left = box4_union(best.left, &bins->box[a][occ[a][q]]);
+            for (; q < nocc[a]; q++) best.right = box4_union(best.right, &bins->box[a][occ[a][q]]);
+        }
+        const box4 empty = box4_empty();
         for (int a = 0; a < 3; a++)
             for (int q = 0; q < nocc[a]; q++) {
-                int j = occ[a][q];
-                if (a == best.s.axis && j <= best.bin) best.left = box4_union(best.left, &bins->box[a][j]);
-                if (a == best.s.axis && j > best.bin) best.right = box4_union(best.right, &bins->box[a][j]);
-                bins->box[a][j] = box4_empty();
-                bins->count[a][j] = 0;
+                bins->box[a][occ[a][q]] = empty;
+                bins->count[a][occ[a][q]] = 0;
             }
         if (best.s.axis < 0) return best;
         best.ax = ax[best.s.axis];
