@@ -22,8 +22,8 @@ ifdef WERROR
 WARN    += -Werror
 endif
 ifdef SANITIZE
-CFLAGS  += -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined,float-divide-by-zero -fno-sanitize-recover=all
-LDFLAGS += -fsanitize=address,undefined,float-divide-by-zero
+CFLAGS  += -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined,float-divide-by-zero,float-cast-overflow -fno-sanitize-recover=all
+LDFLAGS += -fsanitize=address,undefined,float-divide-by-zero,float-cast-overflow
 BUILD   := build/sanitize
 else
 BUILD   := build

@@ -4,7 +4,8 @@
  * gives exactly the bins that were scored; with a bin per centroid the cost is the
  * full sweep's; trees are valid with hits equal to brute force on every kind of
  * scene, degenerate ones included; threads give the same tree byte for byte.
- * Clean under `make test LESSON=04 SANITIZE=1` (ASan, UBSan, float-divide-by-zero). */
+ * Clean under `make test LESSON=04 SANITIZE=1` (ASan, UBSan, float-divide-by-zero,
+ * float-cast-overflow). */
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -89,25 +90,57 @@ START_TEST(test_bin_index_in_range)
 }
 END_TEST
 
-/* bin_left_of against bin_index <= last on every plane, where the clamp is taken or
- * the coordinate is not a number: past the top, inf (an extent beyond FLT_MAX) and
- * NaN (never a centroid here: the build refuses them, but the rule holds). */
+/* One centroid c, every plane: bin_left_of against bin_index <= last. c is never
+ * below ax.cmin, as in the build (below it, bin_index would convert a number under
+ * INT_MIN: undefined). */
+static void check_sides(bin_axis ax, int k, float c, const char *what)
+{
+    for (int last = 0; last <= k - 2; last++)
+        ck_assert_msg(bin_left_of(ax, c, (float)(last + 1)) == (bin_index(ax, c) <= last),
+                      "%s, K=%d: c = %a, plane after bin %d: sides differ", what, k, c, last);
+}
+
+/* bin_left_of against bin_index <= last on every plane: at the coordinate last + 1
+ * itself and the float below it, where the clamp is taken (past the top), on inf
+ * (an extent beyond FLT_MAX) and on NaN (never a centroid here: the build refuses
+ * them, but the rule holds). */
 START_TEST(test_partition_side_is_bin_index_side)
 {
     rng r = rng_seed(43);
     for (int q = 0; q < NKS; q++) {
         int k = ks[q];
-        bin_axis axes[3] = { bin_axis_make(0.0f, 1.0f, k), bin_axis_make(-3e38f, 3e38f, k),
-                             bin_axis_make(1e7f, 1e7f + 1.0f, k) };
-        for (int x = 0; x < 3; x++) {
-            bin_axis ax = axes[x];
-            float cs[8] = { ax.cmin, nextafterf(ax.cmin, INFINITY), 0.5f, 3e38f, INFINITY, NAN, 0.0f, 0.0f };
-            cs[6] = rng_range(&r, ax.cmin, x == 1 ? 3e38f : ax.cmin + 1.0f);
-            cs[7] = x == 1 ? 3e38f : ax.cmin + 1.0f;             /* the top of the range */
-            for (int i = 0; i < 8; i++)
-                for (int last = 0; last <= k - 2; last++)
-                    ck_assert_msg(bin_left_of(ax, cs[i], (float)(last + 1)) == (bin_index(ax, cs[i]) <= last),
-                                  "K=%d axis %d: c = %a, plane after bin %d: sides differ", k, x, cs[i], last);
+        /* Axes made by hand on which the coordinate is c itself (the second through
+         * the pre-scale), so that c = last + 1 is exactly on the boundary. */
+        bin_axis unit[2] = { { 0.0f, 1.0f, 1.0f, (float)(k - 1) }, { 0.0f, 0x1p100f, 0x1p-100f, (float)(k - 1) } };
+        for (int x = 0; x < 2; x++) {
+            float fixed[] = { 0.0f, -0.0f, 0.5f, (float)(k - 1), (float)k - 0.5f, (float)k, 3e38f, INFINITY, NAN };
+            for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) check_sides(unit[x], k, fixed[i], "unit axis");
+            for (int b = 1; b <= k - 1; b++) {
+                check_sides(unit[x], k, (float)b, "unit axis");
+                check_sides(unit[x], k, nextafterf((float)b, 0.0f), "unit axis");
+            }
+        }
+        /* Axes as binning makes them, tiny (the pre-scale), huge and far out
+         * included. For each plane, the two neighbouring floats between which the
+         * coordinate reaches last + 1 (bisection: the coordinate grows with c). */
+        const float ranges[][2] = { { 0.0f, 1.0f }, { -3e38f, 3e38f }, { 1e7f, 1e7f + 1.0f }, { 0.0f, 1e-40f },
+                                    { -1.0f, 3.0f } };
+        for (size_t x = 0; x < sizeof ranges / sizeof ranges[0]; x++) {
+            float lo = ranges[x][0], hi = ranges[x][1];
+            bin_axis ax = bin_axis_make(lo, hi, k);
+            float probes[] = { lo, nextafterf(lo, INFINITY), rng_range(&r, lo, hi), hi, 3e38f, INFINITY, NAN };
+            for (size_t i = 0; i < sizeof probes / sizeof probes[0]; i++) check_sides(ax, k, probes[i], "made axis");
+            for (int last = 0; last <= k - 2; last++) {
+                float a = lo, b = hi;                   /* coordinate below last + 1 at a, not at b */
+                while (nextafterf(a, b) != b) {
+                    float mid = (float)((double)a + ((double)b - (double)a) / 2);
+                    if (mid <= a || mid >= b) mid = nextafterf(a, b);
+                    if (bin_coord(ax, mid) < (float)(last + 1)) a = mid;
+                    else b = mid;
+                }
+                check_sides(ax, k, a, "made axis, below a plane");
+                check_sides(ax, k, b, "made axis, at a plane");
+            }
         }
     }
 }

@@ -125,11 +125,11 @@ static inline int bin_index(bin_axis a, float c)
 }
 /* Step 6 asks, of each centroid, whether it lies left of the plane after bin `last`
  * (0 <= last <= K-2): bin_index(a, c) <= last. For the same coordinate b that is
- * b < last + 1: the floor of b is at most `last` exactly when b is below last + 1
- * (and every b below 0 is too), and a b that the clamp takes to K-1, inf and NaN
- * among them, fails both tests, since last + 1 <= K-1. So this is the same answer
- * without the clamp and the conversion; the partition passes last + 1 as a float
- * (exact: at most 256). gcc 12 compiled the clamp there into a branch: with the
+ * b < last + 1. The build's b is never below 0 (c >= cmin), and for b >= 0 the
+ * floor of b is at most `last` exactly when b is below last + 1; a b that the clamp
+ * takes to K-1, inf and NaN among them, fails both tests, since last + 1 <= K-1.
+ * So this is the same answer without the clamp and the conversion; the partition
+ * passes last + 1 as a float (exact: at most 255). gcc 12 compiled the clamp there into a branch: with the
  * comparison the elephant's build took 20.9 ms instead of 23.0, the cow's 1.11
  * instead of 1.25 (the same trees; README, Benchmarks). test_04_binning checks
  * the two forms agree, at the range's ends, on inf and on NaN. */
