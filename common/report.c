@@ -1,4 +1,5 @@
-/* report.c - aligned tables on stdout, and the same rows as CSV. */
+/* report.c - aligned tables on stdout, the same rows as CSV, and the tally of a
+ * benchmark's targets. */
 #include <errno.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -109,4 +110,20 @@ int make_dirs(const char *path)
         }
     }
     return 0;
+}
+
+void report_target_add(report_target *t, const char *scene, double value, int met)
+{
+    t->runs++;
+    if (met) { t->met++; return; }
+    size_t len = strlen(t->missed), room = sizeof t->missed - len;
+    int n = snprintf(t->missed + len, room, "%s%s %.3f", len ? ", " : "", scene, value);
+    if (n < 0 || (size_t)n >= room) memcpy(t->missed + sizeof t->missed - 4, "...", 4);   /* cut short */
+}
+
+void report_target_print(const report_target *t, const char *none, FILE *f)
+{
+    if (t->runs == 0) { fprintf(f, "  %-62s  - %s\n", t->what, none); return; }
+    fprintf(f, "  %-62s %2d of %d%s%s%s\n", t->what, t->met, t->runs, t->missed[0] ? "  (not: " : "", t->missed,
+            t->missed[0] ? ")" : "");
 }

@@ -1,4 +1,5 @@
-/* report.h - result tables: aligned columns on stdout, the same rows as CSV. */
+/* report.h - result tables: aligned columns on stdout, the same rows as CSV; the
+ * tally of the targets a benchmark checks. */
 #ifndef PBVH_REPORT_H
 #define PBVH_REPORT_H
 
@@ -26,6 +27,17 @@ void report_print(const report *r, FILE *f);
  * folder if needed. */
 int report_write_csv(const report *r, const char *path);
 void report_free(report *r);
+
+/* One target of an issue (a speed or quality bar), tallied over the scenes of a
+ * run: how many met it, and the ones that did not with their figure, in the order
+ * added (cut short with "..." when they do not fit). A benchmark's verdict lines
+ * come from these. Initialize as { "what it asks", 0, 0, "" }. */
+typedef struct { const char *what; int met, runs; char missed[256]; } report_target;
+
+void report_target_add(report_target *t, const char *scene, double value, int met);
+/* "  WHAT  M of N  (not: scene value, ...)", or WHAT and `none` when nothing was
+ * measured. */
+void report_target_print(const report_target *t, const char *none, FILE *f);
 
 /* mkdir -p; 0 or -1. */
 int make_dirs(const char *path);

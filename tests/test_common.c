@@ -11,6 +11,7 @@
 #endif
 #include "common/driver.h"
 #include "common/harness.h"
+#include "common/report.h"
 #include "common/vec.h"
 #include "test_common.h"
 
@@ -215,6 +216,58 @@ START_TEST(test_driver_result_helpers)
 }
 END_TEST
 
+/* What report_target_print writes, read back. */
+static const char *target_line(const report_target *t, const char *none)
+{
+    static char line[512];
+    FILE *f = tmpfile();
+    ck_assert_ptr_nonnull(f);
+    report_target_print(t, none, f);
+    rewind(f);
+    if (!fgets(line, sizeof line, f)) line[0] = '\0';
+    fclose(f);
+    return line;
+}
+
+/* The benchmark's verdicts: met and missed counted, each miss named with its figure
+ * in the order added, a long list cut short with "..." inside its buffer, and a
+ * target nothing measured says so. */
+START_TEST(test_report_target_tally)
+{
+    report_target t = { "speed at least 0.6x", 0, 0, "" };
+    char want[128];
+    snprintf(want, sizeof want, "  %-62s  - (no peer)\n", "speed at least 0.6x");    /* the name in 62 columns */
+    ck_assert_str_eq(target_line(&t, "(no peer)"), want);
+    report_target_add(&t, "bunny", 0.71, 1);
+    report_target_add(&t, "random", 0.4449, 0);
+    report_target_add(&t, "dragon", 0.69, 1);
+    report_target_add(&t, "cow", 0.5, 0);
+    ck_assert_int_eq(t.met, 2);
+    ck_assert_int_eq(t.runs, 4);
+    ck_assert_str_eq(t.missed, "random 0.445, cow 0.500");
+    const char *line = target_line(&t, "(no peer)");
+    ck_assert_msg(strstr(line, " 2 of 4  (not: random 0.445, cow 0.500)\n") != NULL, "%s", line);
+    ck_assert(strncmp(line, "  speed at least 0.6x ", 22) == 0);
+    report_target all = { "all met", 0, 0, "" };
+    report_target_add(&all, "a", 1.0, 1);
+    ck_assert_msg(strstr(target_line(&all, "-"), " 1 of 1\n") != NULL, "%s", target_line(&all, "-"));
+    /* 100 misses of 20-character names: the list stops at its buffer, marked. */
+    report_target many = { "many", 0, 0, "" };
+    for (int i = 0; i < 100; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "scene_number_%07d", i);
+        report_target_add(&many, name, 1.5, 0);
+        ck_assert(strlen(many.missed) < sizeof many.missed);
+    }
+    ck_assert_int_eq(many.runs, 100);
+    ck_assert_int_eq(many.met, 0);
+    size_t len = strlen(many.missed);
+    ck_assert_uint_eq(len, sizeof many.missed - 1);
+    ck_assert_str_eq(many.missed + len - 3, "...");
+    ck_assert(strncmp(many.missed, "scene_number_0000000 1.500, scene_number_0000001 1.500", 54) == 0);
+}
+END_TEST
+
 TCase *tcase_math(void)
 {
     TCase *tc = tcase_create("math");
@@ -226,6 +279,7 @@ TCase *tcase_math(void)
     tcase_add_test(tc, test_harness_pin);
     tcase_add_test(tc, test_driver_result_helpers);
     tcase_add_test(tc, test_driver_int_option);
+    tcase_add_test(tc, test_report_target_tally);
     return tc;
 }
 

@@ -48,6 +48,7 @@
 #include "common/brute.h"
 #include "common/camera.h"
 #include "common/harness.h"
+#include "common/report.h"
 #include "common/rng.h"
 #include "common/scene.h"
 #include "lessons/04_binning/binning.h"
@@ -62,28 +63,6 @@
 #define REPS 7
 static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", "dragon", "random:1000000" };
 #define MAX_SCENES 16
-
-/* --- The issue's targets ------------------------------------------------------- */
-
-/* One target of the issue, tallied over the scenes of this run: how many met it, and
- * the ones that did not, with their figure. */
-typedef struct { const char *what; int met, runs; char missed[256]; } target;
-
-static void target_add(target *t, const char *scene, double value, int met)
-{
-    t->runs++;
-    if (met) { t->met++; return; }
-    size_t len = strlen(t->missed), room = sizeof t->missed - len;
-    int n = snprintf(t->missed + len, room, "%s%s %.3f", len ? ", " : "", scene, value);
-    if (n < 0 || (size_t)n >= room) memcpy(t->missed + sizeof t->missed - 4, "...", 4);   /* cut short */
-}
-
-static void target_print(const target *t)
-{
-    if (t->runs == 0) { printf("  %-62s  - (no Embree to compare with)\n", t->what); return; }
-    printf("  %-62s %2d of %d%s%s%s\n", t->what, t->met, t->runs, t->missed[0] ? "  (not: " : "", t->missed,
-           t->missed[0] ? ")" : "");
-}
 
 /* --- Builds, timed ---------------------------------------------------------- */
 
@@ -529,7 +508,7 @@ static trace_times time_traces(our_trace *tw, our_trace *tm, void (*emb)(void *)
  * `bar` times Embree's rays per second) and adds our wrong answers to *wrong_wt
  * (any makes the bench fail). */
 static void trace_report(const char *scene, const char *what, const bvh *b, const mesh *m, const ray_in *rays,
-                         size_t n, const void *emb, const void *emb_sse2, target *speed, double bar,
+                         size_t n, const void *emb, const void *emb_sse2, report_target *speed, double bar,
                          size_t *wrong_wt)
 {
     double nodes, tris;
@@ -563,7 +542,7 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
     if (theirs) printf("%5zu/%-4zu\n", wrong[2], graze[2]);
     else printf("%10s\n", "-");
     *wrong_wt += wrong[0];
-    if (theirs) target_add(speed, scene, t.wt_ratio, t.wt_ratio >= bar);
+    if (theirs) report_target_add(speed, scene, t.wt_ratio, t.wt_ratio >= bar);
     free(theirs);
     free(theirs_sse2);
     free(ours);
@@ -610,10 +589,10 @@ int main(int argc, char **argv)
     printf("%-15s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s %11s\n", "scene", "tris", "ours ms", "Mtri/s",
            "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri",
            "faults o/e");
-    target build_speed = { "one-thread build at least as fast as Embree's (ours/emb <= 1)", 0, 0, "" };
-    target build_sah = { "SAH within 2% of Embree's binary tree (SAH o/e <= 1.02)", 0, 0, "" };
-    target primary_speed = { "primary rays at least 0.6x Embree's (wt/emb >= 0.6)", 0, 0, "" };
-    target random_speed = { "random rays at least 0.4x Embree's (wt/emb >= 0.4)", 0, 0, "" };
+    report_target build_speed = { "one-thread build at least as fast as Embree's (ours/emb <= 1)", 0, 0, "" };
+    report_target build_sah = { "SAH within 2% of Embree's binary tree (SAH o/e <= 1.02)", 0, 0, "" };
+    report_target primary_speed = { "primary rays at least 0.6x Embree's (wt/emb >= 0.6)", 0, 0, "" };
+    report_target random_speed = { "random rays at least 0.4x Embree's (wt/emb >= 0.4)", 0, 0, "" };
     size_t wrong_wt = 0;
     struct { scene s; bvh tree; int ok; } all[MAX_SCENES];
     for (int si = 0; si < NSCENES; si++) {
@@ -652,8 +631,8 @@ int main(int argc, char **argv)
         printf("%-15s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", tag,
                m->count, t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall,
                t.ratio_cpu, sah, esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri, faults);
-        target_add(&build_speed, tag, t.ratio_wall, t.ratio_wall <= 1.0);
-        target_add(&build_sah, tag, sah / esah, sah / esah <= 1.02);
+        report_target_add(&build_speed, tag, t.ratio_wall, t.ratio_wall <= 1.0);
+        report_target_add(&build_sah, tag, sah / esah, sah / esah <= 1.02);
 #else
         printf("%-15s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", tag, m->count,
                t.one.wall, ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri, faults);
@@ -740,10 +719,10 @@ int main(int argc, char **argv)
      * read 1.01 and 1.08 in two whole runs of 2026-12-23 with the same code, and 0.91
      * in two after the partition's change of 2026-12-24. */
     printf("\nthe issue's targets, in this run (scenes that meet each, of the scenes measured):\n");
-    target_print(&build_speed);
-    target_print(&build_sah);
-    target_print(&primary_speed);
-    target_print(&random_speed);
+    report_target_print(&build_speed, "(no Embree to compare with)", stdout);
+    report_target_print(&build_sah, "(no Embree to compare with)", stdout);
+    report_target_print(&primary_speed, "(no Embree to compare with)", stdout);
+    report_target_print(&random_speed, "(no Embree to compare with)", stdout);
     printf("  %-62s %2zu\n", "wrong answers of ours (wt; must be 0)", wrong_wt);
     if (wrong_wt > 0) fail = 1;
     for (int si = 0; si < NSCENES; si++)
