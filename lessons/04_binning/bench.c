@@ -716,13 +716,14 @@ int main(int argc, char **argv)
            AGREE_SAMPLE, JUDGE_GRAZE);
     /* The verdicts, from this run's figures above. The speed ratios are medians of
      * rounds and still move between runs on this shared machine: the elephant's build
-     * read 1.01 and 1.08 in two whole runs of 2026-12-23 with the same code, and 0.91
-     * in two after the partition's change of 2026-12-24. */
+     * read 1.01 and 1.08 in two whole runs of 2026-12-23 with the same code, and 0.91,
+     * 0.91 and 0.83 in three after the partition's change of 2026-12-24. */
     printf("\nthe issue's targets, in this run (scenes that meet each, of the scenes measured):\n");
-    report_target_print(&build_speed, "(no Embree to compare with)", stdout);
-    report_target_print(&build_sah, "(no Embree to compare with)", stdout);
-    report_target_print(&primary_speed, "(no Embree to compare with)", stdout);
-    report_target_print(&random_speed, "(no Embree to compare with)", stdout);
+    const char *no_peer = "(no Embree to compare with)";
+    report_target_print(&build_speed, no_peer, stdout);
+    report_target_print(&build_sah, no_peer, stdout);
+    report_target_print(&primary_speed, no_peer, stdout);
+    report_target_print(&random_speed, no_peer, stdout);
     printf("  %-62s %2zu\n", "wrong answers of ours (wt; must be 0)", wrong_wt);
     if (wrong_wt > 0) fail = 1;
     for (int si = 0; si < NSCENES; si++)
