@@ -11,7 +11,8 @@
  *      its tree is byte for byte the one-thread one;
  *      the peak memory of our build per triangle;
  *   2. traversal, one thread, closest hit: bvh_intersect over our best binned tree
- *      (K = BINS_DEFAULT at every node, built once more, untimed; watertight
+ *      (K = BINS_DEFAULT at every node and C_trav = 2: traced_build; built once
+ *      more, untimed; watertight
  *      and Moller-Trumbore tests) and rtcIntersect1 over Embree's scene, on the same
  *      rays: 1024x1024 primary rays, and 1M random rays (origins in the scene's box,
  *      uniform directions); Mrays/s, the ratio to Embree, and how many answers are
@@ -73,8 +74,15 @@ typedef struct { double wall, cpu, faults; } build_time;
  * builds about 6% faster than the fixed one, at +0.3-0.5% SAH (node_bins gives the
  * figures; build/04_binning's curve has it as "K32a"). */
 static const binned_options timed_build = BINNED_OPTIONS_DEFAULT;
-/* The tree traversal runs on: the better one, fixed K. */
-static const binned_options traced_build = { { 1.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
+/* The tree traversal runs on: the best one for it, K bins at every node and
+ * C_trav = 2 (lesson 03's rule with a node step priced at two triangle tests:
+ * fewer, larger leaves). Against C_trav = 1, in a throwaway loop of the same
+ * traversal (CPU 0, 2 alternating pairs, the same answers): random rays +1% to +2%
+ * on bunny, armadillo, elephant and dragon, 0% to +2.5% on the cow, elk, pig, homer
+ * and lion, +11% on 1M random triangles (0.264-0.274 against 0.241-0.246 Mrays/s);
+ * primary rays 0% to +5% on the four, -3% to +2% on the five small ones, the same
+ * on 1M random triangles. C_trav 1.5, 2.5 and 3 were no better (README, Benchmarks). */
+static const binned_options traced_build = { { 2.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
 /* The first column of the tables: scene_tag's short name, cut to 15 characters. */
 #define TAG_WIDTH 15
@@ -667,11 +675,11 @@ int main(int argc, char **argv)
            "instead of 0.8); which builds it happens to depends on the allocator's state, not on the builder.\n\n",
            sizeof(prim_ref), sizeof(bin_set), sizeof(tri));
 
-    printf("traversal, one thread, closest hit, over our tree with K = %d at every node (Mrays/s: median of %d\n"
-           "rounds after a warm-up; in each round ours (wt, mt) and Embree's run back to back; wt/emb, mt/emb: the\n"
-           "median of the rounds' speed ratios; emb-sse2, wt/sse2: Embree held to SSE2 (device\n"
+    printf("traversal, one thread, closest hit, over our tree with K = %d at every node and C_trav = %g, C_isect = %g\n"
+           "(Mrays/s: median of %d rounds after a warm-up; in each round ours (wt, mt) and Embree's run back to back;\n"
+           "wt/emb, mt/emb: the median of the rounds' speed ratios; emb-sse2, wt/sse2: Embree held to SSE2 (device\n"
            "\"threads=1,isa=sse2\"), our instruction set):\n",
-           BINS_DEFAULT, TRACE_ROUNDS);
+           traced_build.bins, traced_build.sah.c_trav, traced_build.sah.c_isect, TRACE_ROUNDS);
     printf("%-15s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
            "tri/r", "ours-wt", "ours-mt", "embree", "wt/emb", "mt/emb", "emb-sse2", "wt/sse2", "disagree", "checked",
            "wt wr/gr", "mt wr/gr", "emb wr/gr");
