@@ -265,6 +265,22 @@ START_TEST(test_report_target_tally)
     ck_assert_uint_eq(len, sizeof many.missed - 1);
     ck_assert_str_eq(many.missed + len - 3, "...");
     ck_assert(strncmp(many.missed, "scene_number_0000000 1.500, scene_number_0000001 1.500", 54) == 0);
+    /* At the edge: a miss that fills the buffer exactly is kept whole, unmarked; one
+     * character more is cut and marked. A 240-character name leaves 10 bytes after
+     * its entry of 246 ("NAME 1.000"). */
+    char name[241];
+    memset(name, 'n', 240);
+    name[240] = '\0';
+    report_target fits = { "fits", 0, 0, "" }, over = { "over", 0, 0, "" };
+    report_target_add(&fits, name, 1.0, 0);
+    report_target_add(&over, name, 1.0, 0);
+    ck_assert_uint_eq(strlen(fits.missed), 246);
+    report_target_add(&fits, "b", 0.5, 0);                   /* ", b 0.500": 9 + NUL = 10 */
+    report_target_add(&over, "bb", 0.5, 0);                  /* ", bb 0.500": 10 + NUL = 11 */
+    ck_assert_uint_eq(strlen(fits.missed), sizeof fits.missed - 1);
+    ck_assert_str_eq(fits.missed + 246, ", b 0.500");
+    ck_assert_uint_eq(strlen(over.missed), sizeof over.missed - 1);
+    ck_assert_str_eq(over.missed + 246, ", bb 0...");               /* the last 3 characters give way */
 }
 END_TEST
 

@@ -12,10 +12,9 @@
  *      the peak memory of our build per triangle;
  *   2. traversal, one thread, closest hit: bvh_intersect over our best binned tree
  *      (K = BINS_DEFAULT at every node and C_trav = 2: traced_build; built once
- *      more, untimed; watertight
- *      and Moller-Trumbore tests) and rtcIntersect1 over Embree's scene, on the same
- *      rays: 1024x1024 primary rays, and 1M random rays (origins in the scene's box,
- *      uniform directions); Mrays/s, the ratio to Embree, and how many answers are
+ *      more, untimed; watertight and Moller-Trumbore tests) and rtcIntersect1 over
+ *      Embree's scene, on the same rays: 1024x1024 primary rays, and 1M random rays
+ *      (origins in the scene's box, uniform directions); Mrays/s, the ratio to Embree, and how many answers are
  *      wrong against the double-precision reference (see count_wrong). Embree runs
  *      twice: as it comes, with the kernels it picks for the processor (with AVX2 or
  *      AVX-512, 8 boxes per node: --embree-verbose prints the choice),
@@ -710,16 +709,16 @@ int main(int argc, char **argv)
     }
     printf("node/r, tri/r: our nodes visited and triangles tested per ray. wt, mt: our tree with the watertight\n"
            "and the Moller-Trumbore test. disagree: rays where ours (wt) and\n"
-           "%s answers differ (hit or miss, or t beyond 1e-5 relative); checked: every ray where ours (wt or mt)\n"
-           "and %s differ, plus a sample of about %d where they agree, each against brute_intersect_double\n"
+           "%s answers differ (hit or miss, or t beyond 1e-5 relative); checked: every ray where %s\n"
+           "differ, plus a sample of about %d where they agree, each against brute_intersect_double\n"
            "(double precision, all triangles). wr/gr: answers (ours wt, ours mt, Embree's) that are wrong (a hit off\n"
            "its triangle or at the wrong t, or a clear hit in front missed) / that differ from the reference only on a\n"
            "ray within %g float units of an edge (seen along the ray; a unit is 2^-24 times the largest coordinate\n"
            "magnitude of origin and triangle), where float and double may judge either way.\n",
 #ifdef HAVE_EMBREE
-           "Embree's", "Embree's",
+           "Embree's", "ours (wt or mt) and Embree's",
 #else
-           "our mt", "our mt",
+           "our mt's", "our wt and mt",
 #endif
            AGREE_SAMPLE, JUDGE_GRAZE);
     /* The verdicts, from this run's figures above. The speed ratios are medians of
