@@ -14,8 +14,9 @@
  *      (K = BINS_DEFAULT at every node and C_trav = 2: traced_build; built once
  *      more, untimed; watertight and Moller-Trumbore tests) and rtcIntersect1 over
  *      Embree's scene, on the same rays: 1024x1024 primary rays, and 1M random rays
- *      (origins in the scene's box, uniform directions); Mrays/s, the ratio to Embree, and how many answers are
- *      wrong against the double-precision reference (see count_wrong). Embree runs
+ *      (origins in the scene's box, uniform directions); Mrays/s, the ratio to
+ *      Embree, and how many answers are wrong against the double-precision
+ *      reference (see count_wrong). Embree runs
  *      twice: as it comes, with the kernels it picks for the processor (with AVX2 or
  *      AVX-512, 8 boxes per node: --embree-verbose prints the choice),
  *      and held to SSE2 ("isa=sse2", 4 boxes per node), the instruction set of our
