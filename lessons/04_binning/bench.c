@@ -13,8 +13,8 @@
  *   2. traversal, one thread, closest hit: bvh_intersect over our best binned tree
  *      (K = BINS_DEFAULT at every node and C_trav = 2: traced_build; built once
  *      more, untimed; watertight and Moller-Trumbore tests) and rtcIntersect1 over
- *      Embree's scene, on the same rays: 1024x1024 primary rays, and 1M random rays
- *      (origins in the scene's box, uniform directions); Mrays/s, the ratio to
+ *      Embree's scene, on the same rays: 1024x1024 primary rays (in 8x8 tiles), and
+ *      1M random rays (origins in the scene's box, uniform directions); Mrays/s, the ratio to
  *      Embree, and how many answers are wrong against the double-precision
  *      reference (see count_wrong). Embree runs
  *      twice: as it comes, with the kernels it picks for the processor (with AVX2 or
@@ -190,17 +190,29 @@ static void fault_pair(char *out, size_t len, double ours, double theirs)
 
 typedef struct { vec3 o, d; } ray_in;
 
+/* The camera's rays in the order a renderer traces them: tile by tile, 8 x 8 pixels
+ * as in Embree's tutorials (TILE_SIZE_X and _Y in tutorial_device.h), the tiles in
+ * rows and the pixels of a tile in rows. A ray's neighbours in the order then visit
+ * mostly the same nodes. Ours and Embree's trace the same array. Against whole rows
+ * of the image, on the 1M random triangles: ours 1.56 against 1.30 Mrays/s and
+ * Embree's 3.24 against 2.96, so 0.48x instead of 0.44x; on the four real meshes
+ * both rose 1-4% and the ratios stayed within 0.03 (2 runs each, README). */
+#define TILE 8
 static ray_in *primary_rays(const mesh *m, int w, int h)
 {
     ray_in *r = malloc((size_t)w * h * sizeof *r);
+    if (!r) return NULL;
     camera cam = camera_frame(mesh_bounds(m));
     camera_basis cb = camera_basis_make(&cam, w, h);
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            ray q = camera_ray(&cb, x, y);
-            r[(size_t)y * w + x].o = q.o;
-            r[(size_t)y * w + x].d = q.d;
-        }
+    size_t i = 0;
+    for (int ty = 0; ty < h; ty += TILE)
+        for (int tx = 0; tx < w; tx += TILE)
+            for (int y = ty; y < ty + TILE && y < h; y++)
+                for (int x = tx; x < tx + TILE && x < w; x++, i++) {
+                    ray q = camera_ray(&cb, x, y);
+                    r[i].o = q.o;
+                    r[i].d = q.d;
+                }
     return r;
 }
 
@@ -208,6 +220,7 @@ static ray_in *primary_rays(const mesh *m, int w, int h)
 static ray_in *random_rays(const mesh *m, size_t n, uint64_t seed)
 {
     ray_in *r = malloc(n * sizeof *r);
+    if (!r) return NULL;
     aabb b = mesh_bounds(m);
     rng g = rng_seed(seed);
     for (size_t i = 0; i < n; i++) {
@@ -689,6 +702,10 @@ int main(int argc, char **argv)
         char tag[TAG_WIDTH + 1];
         scene_tag(scenes[si], tag, sizeof tag);
         ray_in *prim = primary_rays(m, 1024, 1024), *rnd = random_rays(m, 1000000, 99);
+        if (!prim || !rnd) {
+            fprintf(stderr, "bench: out of memory for the rays of %s\n", tag);
+            return 2;
+        }
         const void *emb = NULL, *emb_sse2 = NULL;
 #ifdef HAVE_EMBREE
         RTCScene s = embree_scene(dev, m), s2 = dev_sse2 ? embree_scene(dev_sse2, m) : NULL;
