@@ -1,7 +1,8 @@
 # Perfect BVH - build, run and test every lesson.
 #   make            build every lesson as build/NN_name
 #   make run        build and run every lesson on its default scene (headless)
-#   make test       build and run every test suite (LESSON=01 for one lesson's)
+#   make test       build and run every test suite (LESSON=01 for one lesson's), and
+#                   without LESSON the tests of .ci's Embree scripts too
 #   make bench      fetch the peers (Embree, real meshes) where it can, build and run the benchmarks
 #                   (lessons/NN_name/bench.c); make benches only builds them
 #   make scenes     fetch real meshes from Debian's libcgal-demo into scenes/cache
@@ -121,7 +122,9 @@ test: $(SELECTED_TESTS)
 	@test -n "$(SELECTED_TESTS)" || { echo "no test suite matches LESSON=$(LESSON)"; exit 2; }
 	@fail=0; for t in $(SELECTED_TESTS); do \
 	    echo "== $$t"; CK_VERBOSITY=$${CK_VERBOSITY:-verbose} ./$$t || fail=1; \
-	done; exit $$fail
+	done; \
+	if [ -z "$(LESSON)" ]; then echo "== tests/test_ci_scripts.sh"; sh tests/test_ci_scripts.sh || fail=1; fi; \
+	exit $$fail
 
 # The stiff cases (issue 6, tests/stiff*.c) run every lesson's builders, so they
 # link the ideas of all lessons: test_stiff is the check suite, stiff the table.
