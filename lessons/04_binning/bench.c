@@ -195,8 +195,9 @@ typedef struct { vec3 o, d; } ray_in;
  * rows and the pixels of a tile in rows. A ray's neighbours in the order then visit
  * mostly the same nodes. Ours and Embree's trace the same array. Against whole rows
  * of the image, on the 1M random triangles: ours 1.56 against 1.30 Mrays/s and
- * Embree's 3.24 against 2.96, so 0.48x instead of 0.44x; on the four real meshes
- * both rose 1-4% and the ratios stayed within 0.03 (2 runs each, README). */
+ * Embree's 3.24 against 2.96, so 0.48x instead of 0.44x (2 runs each); on the four
+ * real meshes ours moved by -3% to +4%, Embree's by +0.3% to +2%, and no ratio by
+ * more than 0.03 (README, eleventh session). */
 #define TILE 8
 static ray_in *primary_rays(const mesh *m, int w, int h)
 {
