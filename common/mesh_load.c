@@ -405,6 +405,11 @@ static int parse_obj(reader *r, work *w)
             }
         } else if (s[0] == 'f' && (is_blank((unsigned char)s[1]) || !s[1])) {
             if (obj_face(r, s + 1, w)) return -1;
+        } else if ((s[0] == 'V' || s[0] == 'F') && (is_blank((unsigned char)s[1]) || !s[1])) {
+            /* Skipped as unknown, a face or vertex in capitals would be lost without a
+             * word once the file has a vertex. */
+            return load_fail(r, "'%c' is no OBJ statement (OBJ's keywords are lower case: '%c')", s[0],
+                             s[0] == 'V' ? 'v' : 'f');
         } else if (!unknown_line && w->verts.n == 0 && !obj_other_statement(s)) {
             /* (Noted only while no vertex has come: a file with one is read.) */
             unknown_line = r->line;
@@ -518,16 +523,25 @@ static int parse_off_layout(reader *r, work *w, int free_form)
     if (free_form && *skip_blank(s)) return load_fail(r, "more numbers after the %lld vertices", nv);
     w->off_faces = 1;         /* the vertices read in this layout (see mesh_load_off) */
     const vec3 *V = w->verts.data;
+    /* The file ending inside the faces, after vertex lines with extras, may mean that
+     * they were not extras: a free-form file with two vertices to a line reads as one
+     * vertex with three extras per line, and its face lines then as vertices too
+     * (mesh_load_off tries the free form then). */
+    const int eof_off_faces = !free_form && extras_first > 0 ? 2 : 1;
     for (long long f = 0; f < nf; f++) {
-        if (!(s = load_next_content(r)))
+        if (!(s = load_next_content(r))) {
+            w->off_faces = eof_off_faces;
             return load_fail_eof(r, "file ends after %lld of %lld faces", f, nf);
+        }
         long long n, first = 0, prev = 0;
         if (load_parse_int(r, &s, &n, "face size", 0)) return -1;
         if (n < 3) return load_fail(r, "face with %lld vertices (need at least 3)", n);
         for (long long k = 0; k < n; k++) {
             long long i;
-            if (!(s = off_more(r, s, free_form)))
+            if (!(s = off_more(r, s, free_form))) {
+                w->off_faces = eof_off_faces;
                 return load_fail_eof(r, "file ends inside face %lld of %lld", f + 1, nf);
+            }
             if (load_parse_int(r, &s, &i, "vertex index", 0)) return -1;
             if (i < 0 || i >= nv)
                 return load_fail(r, "vertex index %lld is out of range (%lld vertices)", i, nv);
@@ -586,7 +600,7 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
     if (err && errlen) err[0] = '\0';
     int rc = binary ? read_file(&r, path, err, errlen, "ply") : load_open_text(&r, path, err, errlen);
     if (parse_failed) *parse_failed = 0;
-    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = w.off_faces ? 2 : 1;
+    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = 1 + w.off_faces;
     if (rc == 0 && w.tris.n > 0) {
         tri *t = realloc(w.tris.data, w.tris.n * sizeof *t);   /* give back the slack */
         if (t) w.tris.data = t;
@@ -614,12 +628,17 @@ int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return 
  * where the free form may run on past it. A file whose vertices read one per line
  * is taken to be in that layout: an error in its faces is reported as it is (a face
  * line with fewer indices than its size says would otherwise take the next line's
- * first number in free form, and load a wrong mesh). */
+ * first number in free form, and load a wrong mesh). One exception: a file that
+ * ends inside its faces after vertex lines with values beyond x y z may hold two or
+ * more vertices to a line (parse_off_layout); the free form is tried then, and taken
+ * only if it reads the whole file. parse_failed: 1 the vertices, 2 the faces, 3 that
+ * exception. */
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen)
 {
     int parse_failed;
     if (load(path, m, err, errlen, parse_off_lines, &parse_failed, 0) == 0) return 0;
-    if (parse_failed != 1 || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0) return -1;
+    if ((parse_failed != 1 && parse_failed != 3) || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0)
+        return -1;
     if (err && errlen) err[0] = '\0';
     return 0;
 }

@@ -165,6 +165,10 @@ START_TEST(obj_not_an_obj_file)
               "no vertex ('v' statement) in the file, and 'solid' is no OBJ statement");
     fail_text("caps.obj", "# exported\nV 0 0 0\nV 1 0 0\nV 0 1 0\nF 1 2 3\n", ":2:", "'V' is no OBJ statement");
     fail_text("off.obj", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", ":1:", "'OFF' is no OBJ statement");
+    /* After vertices an unknown statement is skipped, but a capital F would lose its
+     * face without a word. */
+    fail_text("capf.obj", TRI_VERTS "f 1 2 3\nF 3 2 1\n", ":5:", "'F' is no OBJ statement (OBJ's keywords are lower case: 'f')");
+    fail_text("capv.obj", TRI_VERTS "V 1 1 1\nf 1 2 3\n", ":4:", "'V' is no OBJ statement");
     fail_text("glued.obj", TRI_VERTS "f1 2 3\n", ":4:", "bad statement 'f1' (a blank is needed after 'f')");
     fail_text("gluedv.obj", "v 0 0 0\nv-1 0 0\n", ":2:", "bad statement 'v-1'");
     mesh m = load_ok("groups.obj", "mtllib a.mtl\no Cube\ng side\nusemtl red\ns off\n", 0);
@@ -492,6 +496,17 @@ START_TEST(off_free_form)
     m = load_ok("four.off", "OFF\n3 1 0\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n", 1);
     ck_assert(vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 0, 1, 0));
     mesh_free(&m);
+    /* Two vertices to a line, and face lines (with a colormap index) of as many
+     * numbers: the line layout takes the face lines for vertices and runs out of
+     * lines in the faces, so the free form is tried, and reads the file. */
+    m = load_ok("free2.off", "OFF\n4 2 0\n0 0 0 1 0 0\n1 1 0 0 1 0\n4 0 1 2 3 0\n4 0 1 2 3 1\n", 4);
+    ck_assert(vec_eq(m.tris[0].v0, 0, 0, 0) && vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 1, 1, 0));
+    ck_assert(vec_eq(m.tris[1].v2, 0, 1, 0) && vec_eq(m.tris[3].v2, 0, 1, 0));
+    mesh_free(&m);
+    /* A file cut short in its faces, with normals on its vertex lines, is not read in
+     * free form: the line layout's error stands. */
+    fail_text("cutnormals.off", "OFF\n3 2 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n", ":6:",
+              "file ends after 1 of 2 faces");
     /* When neither layout reads, the error is the line layout's. */
     fail_text("neither.off", "OFF\n4 1 0\n0 0 0 1 0 0\n0 1 0\n", ":4:", "0 values after x y z, where the first vertex has 3");
     fail_text("leftover.off", "OFF\n2 1 0\n0 0 0 1 0 0 7\n3 0 1 1\n", ":4:", "1 value after x y z, where the first vertex has 4");
