@@ -459,6 +459,17 @@ static char *off_more(reader *r, char *s, int free_form)
     return *s || !free_form ? s : load_next_content(r);
 }
 
+/* load_fail_eof, with hint appended to the message. */
+static int off_fail_eof(reader *r, const char *fmt, long long a, long long b, const char *hint)
+{
+    load_fail_eof(r, fmt, a, b);
+    if (r->err && r->errlen) {
+        size_t n = strlen(r->err);
+        snprintf(r->err + n, r->errlen - n, "%s", hint);
+    }
+    return -1;
+}
+
 /* OFF comes in two layouts. Nearly every file has one vertex or face per line, and a
  * vertex line may carry colours, normals or texture coordinates after x y z, which
  * are ignored. Geomview's definition is free form, though: plain OFF may put several
@@ -523,25 +534,25 @@ static int parse_off_layout(reader *r, work *w, int free_form)
     if (free_form && *skip_blank(s)) return load_fail(r, "more numbers after the %lld vertices", nv);
     w->off_faces = 1;         /* the vertices read in this layout (see mesh_load_off) */
     const vec3 *V = w->verts.data;
-    /* The file ending inside the faces, after vertex lines with extras, may mean that
-     * they were not extras: a free-form file with two vertices to a line reads as one
-     * vertex with three extras per line, and its face lines then as vertices too
-     * (mesh_load_off tries the free form then). */
-    const int eof_off_faces = !free_form && extras_first > 0 ? 2 : 1;
+    /* A file that runs out of lines in its faces, after vertex lines of 3k more values
+     * than x y z, may be a free-form file with k + 1 vertices to a line, whose face
+     * lines were then read as vertices too. The free form is not tried here: a
+     * truncated file of integer coordinates can read that way too, and would load as
+     * a wrong mesh (a review built one). The message says what to look for. */
+    char hint[120] = "";
+    if (!free_form && extras_first > 0 && extras_first % 3 == 0)
+        snprintf(hint, sizeof hint, " (or its vertex lines, of %d numbers, each hold %d vertices: a layout "
+                 "this reader cannot tell apart)", 3 + extras_first, 1 + extras_first / 3);
     for (long long f = 0; f < nf; f++) {
-        if (!(s = load_next_content(r))) {
-            w->off_faces = eof_off_faces;
-            return load_fail_eof(r, "file ends after %lld of %lld faces", f, nf);
-        }
+        if (!(s = load_next_content(r)))
+            return off_fail_eof(r, "file ends after %lld of %lld faces", f, nf, hint);
         long long n, first = 0, prev = 0;
         if (load_parse_int(r, &s, &n, "face size", 0)) return -1;
         if (n < 3) return load_fail(r, "face with %lld vertices (need at least 3)", n);
         for (long long k = 0; k < n; k++) {
             long long i;
-            if (!(s = off_more(r, s, free_form))) {
-                w->off_faces = eof_off_faces;
-                return load_fail_eof(r, "file ends inside face %lld of %lld", f + 1, nf);
-            }
+            if (!(s = off_more(r, s, free_form)))
+                return load_fail_eof(r, "file ends inside face %lld of %lld", f + 1, nf);   /* free form */
             if (load_parse_int(r, &s, &i, "vertex index", 0)) return -1;
             if (i < 0 || i >= nv)
                 return load_fail(r, "vertex index %lld is out of range (%lld vertices)", i, nv);
@@ -600,7 +611,7 @@ static int load(const char *path, mesh *m, char *err, size_t errlen, int (*parse
     if (err && errlen) err[0] = '\0';
     int rc = binary ? read_file(&r, path, err, errlen, "ply") : load_open_text(&r, path, err, errlen);
     if (parse_failed) *parse_failed = 0;
-    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = 1 + w.off_faces;
+    if (rc == 0 && (rc = parse(&r, &w)) != 0 && parse_failed) *parse_failed = w.off_faces ? 2 : 1;
     if (rc == 0 && w.tris.n > 0) {
         tri *t = realloc(w.tris.data, w.tris.n * sizeof *t);   /* give back the slack */
         if (t) w.tris.data = t;
@@ -628,17 +639,12 @@ int mesh_load_obj(const char *path, mesh *m, char *err, size_t errlen) { return 
  * where the free form may run on past it. A file whose vertices read one per line
  * is taken to be in that layout: an error in its faces is reported as it is (a face
  * line with fewer indices than its size says would otherwise take the next line's
- * first number in free form, and load a wrong mesh). One exception: a file that
- * ends inside its faces after vertex lines with values beyond x y z may hold two or
- * more vertices to a line (parse_off_layout); the free form is tried then, and taken
- * only if it reads the whole file. parse_failed: 1 the vertices, 2 the faces, 3 that
- * exception. */
+ * first number in free form, and load a wrong mesh). */
 int mesh_load_off(const char *path, mesh *m, char *err, size_t errlen)
 {
     int parse_failed;
     if (load(path, m, err, errlen, parse_off_lines, &parse_failed, 0) == 0) return 0;
-    if ((parse_failed != 1 && parse_failed != 3) || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0)
-        return -1;
+    if (parse_failed != 1 || load(path, m, NULL, 0, parse_off_free, NULL, 0) != 0) return -1;
     if (err && errlen) err[0] = '\0';
     return 0;
 }

@@ -25,8 +25,7 @@ typedef struct { void *data; size_t n, cap, elem; } array;
 /* Scratch space of one load, freed by load() whatever happens. */
 typedef struct {
     array tris, verts, faces, fwd;
-    int off_faces;            /* OFF: 1 once the vertices were read, 2 when the file then
-                               * ended inside the faces after vertex lines with extras */
+    int off_faces;            /* OFF: the vertices were read, the faces are next */
 } work;
 typedef struct { uint32_t v[3]; } itri;                     /* OBJ triangle, 0-based */
 typedef struct { unsigned long long idx; long line; } fref; /* OBJ forward reference */

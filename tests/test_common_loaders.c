@@ -498,13 +498,13 @@ START_TEST(off_free_form)
     mesh_free(&m);
     /* Two vertices to a line, and face lines (with a colormap index) of as many
      * numbers: the line layout takes the face lines for vertices and runs out of
-     * lines in the faces, so the free form is tried, and reads the file. */
-    m = load_ok("free2.off", "OFF\n4 2 0\n0 0 0 1 0 0\n1 1 0 0 1 0\n4 0 1 2 3 0\n4 0 1 2 3 1\n", 4);
-    ck_assert(vec_eq(m.tris[0].v0, 0, 0, 0) && vec_eq(m.tris[0].v1, 1, 0, 0) && vec_eq(m.tris[0].v2, 1, 1, 0));
-    ck_assert(vec_eq(m.tris[1].v2, 0, 1, 0) && vec_eq(m.tris[3].v2, 0, 1, 0));
-    mesh_free(&m);
-    /* A file cut short in its faces, with normals on its vertex lines, is not read in
-     * free form: the line layout's error stands. */
+     * lines in the faces. The free form would read it, but it would also read a
+     * file of integer coordinates cut short in its faces (below), as a wrong mesh:
+     * refused, with a hint. */
+    fail_text("free2.off", "OFF\n4 2 0\n0 0 0 1 0 0\n1 1 0 0 1 0\n4 0 1 2 3 0\n4 0 1 2 3 1\n", ":6:",
+              "file ends after 0 of 2 faces (or its vertex lines, of 6 numbers, each hold 2 vertices");
+    fail_text("cutints.off", "OFF\n4 4 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n3 1 2 0 0 1\n3 3 0 1 0 0\n3 0 1 2\n3 0 1 3\n",
+              ":8:", "file ends after 2 of 4 faces");
     fail_text("cutnormals.off", "OFF\n3 2 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n", ":6:",
               "file ends after 1 of 2 faces");
     /* When neither layout reads, the error is the line layout's. */
