@@ -26,7 +26,8 @@ case $op in
     --libs) echo "-l$mod" ;;
 esac
 EOF
-# The compiler links only against the libraries in $CC_LIBS, and writes its -o file.
+# The compiler links only against the libraries in $CC_LIBS, writes its -o file, and
+# notes where it wrote it in $CC_NOTE.
 cat > "$tmp/bin/cc-stub" <<'EOF'
 #!/bin/sh
 out=""; ok=1
@@ -38,6 +39,7 @@ while [ $# -gt 0 ]; do
     shift
 done
 cat >/dev/null
+[ -n "${CC_NOTE:-}" ] && echo "$out" >> "$CC_NOTE"
 [ "$ok" = 1 ] && [ -n "$out" ] && : > "$out"
 [ "$ok" = 1 ]
 EOF
@@ -70,9 +72,20 @@ refuse() {
     fi
 }
 
-# flags PC_MODULES CC_LIBS: embree-flags' output with the headers in $tmp/inc.
+# flags PC_MODULES CC_LIBS: embree-flags' output with the headers in $tmp/inc, its
+# probe in $tmp/probe, run from $tmp/cwd.
+mkdir -p "$tmp/probe" "$tmp/cwd"
 flags() {
-    PC_MODULES=$1 CC_LIBS=$2 EMBREE_INCLUDE_DIR="$tmp/inc" sh "$root/.ci/embree-flags" cc-stub "$tmp"
+    (cd "$tmp/cwd" && PC_MODULES=$1 CC_LIBS=$2 CC_NOTE="$tmp/cc-note" EMBREE_INCLUDE_DIR="$tmp/inc" \
+        sh "$root/.ci/embree-flags" cc-stub "$tmp/probe")
+}
+# no_file NAME PATH: PATH does not exist.
+no_file() {
+    cases=$((cases + 1))
+    if [ -e "$2" ]; then
+        echo "FAIL $1: $2 exists"
+        failures=$((failures + 1))
+    fi
 }
 
 # --- .ci/embree-flags ------------------------------------------------------------
@@ -88,9 +101,13 @@ out=$(flags "embree4" "")
 expect "pkg-config's Embree 4" "EMBREE_CFLAGS := -DHAVE_EMBREE=4 -I/pc/embree4" "$out"
 expect "pkg-config's Embree 4 libs" "EMBREE_LIBS := -lembree4" "$out"
 
+rm -f "$tmp/cc-note"
 out=$(flags "" "embree4")
 expect "Embree 4 by the probe" "EMBREE_CFLAGS := -DHAVE_EMBREE=4" "$out"
 expect "Embree 4 by the probe, libs" "EMBREE_LIBS := -lembree4" "$out"
+expect "the probe is compiled into DIR" "$tmp/probe/embree-probe" "$(cat "$tmp/cc-note" 2>/dev/null)"
+no_file "the probe removed" "$tmp/probe/embree-probe"
+no_file "nothing written where it runs" "$tmp/cwd/embree-probe"
 
 out=$(flags "" "embree3 embree4")
 expect "Embree 3 by the probe first" "EMBREE_CFLAGS := -DHAVE_EMBREE=3" "$out"
@@ -99,16 +116,17 @@ refuse "Embree 3 by the probe, one choice" "HAVE_EMBREE=4" "$out"
 out=$(flags "" "")
 refuse "no Embree: no flags" "^EMBREE_" "$out"
 expect "no Embree: the header line" "# embree header: absent" "$out"
-cases=$((cases + 1))
-if [ -e "$tmp/embree-probe" ]; then
-    echo "FAIL the probe's program is left behind in the scratch directory"
-    failures=$((failures + 1))
-fi
 
 mkdir -p "$tmp/inc/embree4"
 : > "$tmp/inc/embree4/rtcore.h"
 out=$(PC_MODULES="" EMBREE_INCLUDE_DIR="$tmp/inc" sh "$root/.ci/embree-flags" header)
+rc=$?
 expect "the Embree 4 header" "embree4" "$out"
+cases=$((cases + 1))
+if [ "$rc" -ne 0 ]; then
+    echo "FAIL embree-flags header exits $rc"
+    failures=$((failures + 1))
+fi
 mkdir -p "$tmp/inc/embree3"
 : > "$tmp/inc/embree3/rtcore.h"
 out=$(PC_MODULES="" EMBREE_INCLUDE_DIR="$tmp/inc" sh "$root/.ci/embree-flags" header)
@@ -119,7 +137,7 @@ rm -rf "$tmp/inc/embree3" "$tmp/inc/embree4"
 # A scratch checkout: the real bench-peers and embree-flags, stand-in deps and fetch
 # scripts that exit with $DEPS_RC and $FETCH_RC and leave a mark that they ran.
 repo="$tmp/repo"
-mkdir -p "$repo/.ci" "$repo/scenes" "$repo/build"
+mkdir -p "$repo/.ci" "$repo/scenes" "$repo/out"
 cp "$root/.ci/bench-peers" "$root/.ci/embree-flags" "$repo/.ci/"
 printf '#!/bin/sh\necho "$@" > "%s/deps-ran"\nexit ${DEPS_RC:-0}\n' "$tmp" > "$repo/.ci/deps"
 printf '#!/bin/sh\n: > "%s/fetch-ran"\nexit ${FETCH_RC:-0}\n' "$tmp" > "$repo/scenes/fetch_meshes.sh"
@@ -127,9 +145,9 @@ printf '#!/bin/sh\n: > "%s/fetch-ran"\nexit ${FETCH_RC:-0}\n' "$tmp" > "$repo/sc
 # peers DPKG_INSTALLED PC_MODULES: bench-peers' output, run in the scratch checkout.
 peers() {
     rm -f "$tmp/deps-ran" "$tmp/fetch-ran"
-    (cd "$repo" && DPKG_INSTALLED=$1 PC_MODULES=$2 EMBREE_INCLUDE_DIR="$tmp/inc" sh .ci/bench-peers build 2>&1)
+    (cd "$repo" && DPKG_INSTALLED=$1 PC_MODULES=$2 EMBREE_INCLUDE_DIR="$tmp/inc" sh .ci/bench-peers out 2>&1)
 }
-cfg="$repo/build/config.mk"
+cfg="$repo/out/config.mk"
 
 printf 'EMBREE_CFLAGS := -DHAVE_EMBREE=3\n# embree header: absent\n' > "$cfg"
 out=$(peers "libembree-dev" "embree3")
@@ -141,6 +159,7 @@ fi
 
 printf '# embree header: embree3\n' > "$cfg"
 out=$(peers "libembree-dev" "embree3")
+refuse "Embree 3 found: no warning" "neither Embree 3 nor 4" "$out"
 cases=$((cases + 1))
 if [ ! -e "$cfg" ]; then
     echo "FAIL a config.mk written for the Embree that is there is removed"
@@ -160,6 +179,7 @@ if [ -e "$cfg" ] || ! grep -qx "libembree-dev" "$tmp/deps-ran" 2>/dev/null; then
     failures=$((failures + 1))
 fi
 refuse "Embree installed by .ci/deps" "could not be installed" "$out"
+refuse "no Embree, none installed: no version warning" "neither Embree 3 nor 4" "$out"
 
 out=$(export DEPS_RC=1 FETCH_RC=1; peers "" "")
 rc=$?
