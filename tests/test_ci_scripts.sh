@@ -79,11 +79,18 @@ flags() {
     (cd "$tmp/cwd" && PC_MODULES=$1 CC_LIBS=$2 CC_NOTE="$tmp/cc-note" EMBREE_INCLUDE_DIR="$tmp/inc" \
         sh "$root/.ci/embree-flags" cc-stub "$tmp/probe")
 }
-# no_file NAME PATH: PATH does not exist.
+# no_file NAME PATH: PATH does not exist; a_file NAME PATH: it does.
 no_file() {
     cases=$((cases + 1))
     if [ -e "$2" ]; then
         echo "FAIL $1: $2 exists"
+        failures=$((failures + 1))
+    fi
+}
+a_file() {
+    cases=$((cases + 1))
+    if [ ! -e "$2" ]; then
+        echo "FAIL $1: no $2"
         failures=$((failures + 1))
     fi
 }
@@ -122,11 +129,7 @@ mkdir -p "$tmp/inc/embree4"
 out=$(PC_MODULES="" EMBREE_INCLUDE_DIR="$tmp/inc" sh "$root/.ci/embree-flags" header)
 rc=$?
 expect "the Embree 4 header" "embree4" "$out"
-cases=$((cases + 1))
-if [ "$rc" -ne 0 ]; then
-    echo "FAIL embree-flags header exits $rc"
-    failures=$((failures + 1))
-fi
+expect "embree-flags header's exit status" "0" "$rc"
 mkdir -p "$tmp/inc/embree3"
 : > "$tmp/inc/embree3/rtcore.h"
 out=$(PC_MODULES="" EMBREE_INCLUDE_DIR="$tmp/inc" sh "$root/.ci/embree-flags" header)
@@ -151,33 +154,19 @@ cfg="$repo/out/config.mk"
 
 printf 'EMBREE_CFLAGS := -DHAVE_EMBREE=3\n# embree header: absent\n' > "$cfg"
 out=$(peers "libembree-dev" "embree3")
-cases=$((cases + 1))
-if [ -e "$cfg" ]; then
-    echo "FAIL a config.mk written before Embree 3 was installed is kept"
-    failures=$((failures + 1))
-fi
+no_file "a config.mk written before Embree 3 was installed, dropped" "$cfg"
 
 printf '# embree header: embree3\n' > "$cfg"
 out=$(peers "libembree-dev" "embree3")
 refuse "Embree 3 found: no warning" "neither Embree 3 nor 4" "$out"
-cases=$((cases + 1))
-if [ ! -e "$cfg" ]; then
-    echo "FAIL a config.mk written for the Embree that is there is removed"
-    failures=$((failures + 1))
-fi
-cases=$((cases + 1))
-if [ -e "$tmp/deps-ran" ] || [ ! -e "$tmp/fetch-ran" ]; then
-    echo "FAIL with libembree-dev installed, bench-peers should fetch the meshes and not install"
-    failures=$((failures + 1))
-fi
+a_file "a config.mk written for the Embree that is there, kept" "$cfg"
+no_file "libembree-dev installed: not installed again" "$tmp/deps-ran"
+a_file "the meshes fetched" "$tmp/fetch-ran"
 
 printf '# embree header: embree3\n' > "$cfg"
 out=$(peers "" "")
-cases=$((cases + 1))
-if [ -e "$cfg" ] || ! grep -qx "libembree-dev" "$tmp/deps-ran" 2>/dev/null; then
-    echo "FAIL with Embree removed, bench-peers should ask .ci/deps for it and drop the old config.mk"
-    failures=$((failures + 1))
-fi
+no_file "Embree removed: the old config.mk dropped" "$cfg"
+expect "Embree removed: .ci/deps asked for it" "libembree-dev" "$(cat "$tmp/deps-ran" 2>/dev/null)"
 refuse "Embree installed by .ci/deps" "could not be installed" "$out"
 refuse "no Embree, none installed: no version warning" "neither Embree 3 nor 4" "$out"
 
@@ -185,11 +174,7 @@ out=$(export DEPS_RC=1 FETCH_RC=1; peers "" "")
 rc=$?
 expect "no Embree to install" "bench: libembree-dev could not be installed: the benches run without Embree" "$out"
 expect "no meshes to fetch" "bench: the real meshes could not be fetched: the benches run without them" "$out"
-cases=$((cases + 1))
-if [ "$rc" -ne 0 ]; then
-    echo "FAIL bench-peers exits $rc when its peers cannot be had (0 expected: the benches run without them)"
-    failures=$((failures + 1))
-fi
+expect "no peers to be had: exit status 0 (the benches run without them)" "0" "$rc"
 
 out=$(peers "libembree-dev" "")
 expect "an Embree of another version" "bench: the installed libembree-dev is neither Embree 3 nor 4 (no embree3/ or embree4/rtcore.h): the benches run without it" "$out"
