@@ -8,7 +8,7 @@
 #define REPORT_MAX_COLS 24
 
 typedef struct {
-    char title[128];
+    char title[256];                     /* as long as the driver's (a lesson's title + the runs) */
     int ncols, nrows;
     int ncells, cap;                     /* cells filled, cells allocated */
     const char *cols[REPORT_MAX_COLS];

@@ -6,8 +6,9 @@
  *          recursion with lesson 03's SAH rule (the sweep as "sweep-sah"), so the
  *          only difference is which planes are tried: like is compared with like.
  *          After each scene it prints the SAH excess of every K over the sweep,
- *          in %, and the build speed-up; at the end, the K the lesson picks and
- *          why (BINS_DEFAULT).
+ *          in %, and, on scenes of 1000 triangles or more that some K splits, the
+ *          build times and speed-ups; at the end, the K the lesson picks and why
+ *          (BINS_DEFAULT).
  * Slides:  28-29 (why: the sweep is O(N log N) with a large constant), 30 (binning),
  *          31 (the six steps, "efficiently and accurately"), 32 (its speed).
  * Run:     make && build/04_binning [SCENE...] [--bins K [--adaptive]] [--threads T] [--verify]
@@ -21,7 +22,8 @@
  *          the per-scene excess over the sweep, and the final pick of K (with
  *          K32a's mean excess and time beside it).
  * Writes:  the driver's pictures of every builder side by side (out/04_binning_*.png),
- *          out/04_binning.csv, out/04_binning_sah_vs_build.png (SAH/best against
+ *          out/04_binning.csv, out/04_binning_excess.csv (the excess over the
+ *          sweep, per scene and K), out/04_binning_sah_vs_build.png (SAH/best against
  *          build ms, one line per scene) and out/04_binning_excess_vs_build.png
  *          (SAH excess over the sweep in % against build ms: one point per K, one
  *          line per scene; K32a as separate points, one per scene).
@@ -38,6 +40,7 @@
 #include "common/driver.h"
 #include "lessons/02_sah/sah_cli.h"
 #include "common/plot.h"
+#include "common/report.h"
 #include "lessons/02_sah/sah.h"
 #include "lessons/03_termination/termination.h"
 #include "binning.h"
@@ -78,10 +81,17 @@ static int parse_option(int argc, char **argv, int *i)
 
 /* --- What the lesson measures across scenes ------------------------------------ */
 
-/* Scenes this small say little about bins ("identical" or "single" nothing): they
- * are left out of the summary and of the excess plot. */
+/* Scenes this small say little about bins ("single" nothing): they are left out of
+ * the summary and of the excess plot. So is a scene that no bin count splits
+ * (identical centroids: every binned tree is one leaf), whose build times are those
+ * of one pass over the triangles. */
 #define SUMMARY_MIN_TRIS 1000
 static plot excess_plot;
+/* The same per-scene excess as CSV (out/04_binning_excess.csv): the driver's CSV has
+ * SAH against the best builder, not against the sweep. */
+static const char *const excess_cols[] = { "scene", "builder", "tris", "build_ms", "sweep_build_ms", "sah",
+                                           "sweep_sah", "excess_pct" };
+static report excess_csv;
 static plot_series *adaptive_points;    /* K32a: one point per scene, off the scenes' lines */
 static struct { double excess_sum, time_sum; int n; } across[NK + 1];   /* [NK]: adaptive */
 
@@ -93,9 +103,23 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
     double fastest = INFINITY;
     for (int k = 0; k < n; k++)
         if (&r[k] != ref && r[k].build.median_ms < fastest) fastest = r[k].build.median_ms;
-    /* Scenes too small to time: the excess alone, on one line, and no plot points
-     * (a microsecond build would squash the plot's time axis). */
-    if (m->count < SUMMARY_MIN_TRIS) {
+    for (int k = 0; k < n; k++) {
+        if (&r[k] == ref) continue;
+        report_cell(&excess_csv, "%s", scene);
+        report_cell(&excess_csv, "%s", r[k].builder);
+        report_cell(&excess_csv, "%u", m->count);
+        report_cell(&excess_csv, "%.4f", r[k].build.median_ms);
+        report_cell(&excess_csv, "%.4f", ref->build.median_ms);
+        report_cell(&excess_csv, "%.6f", r[k].metrics.sah);
+        report_cell(&excess_csv, "%.6f", ref->metrics.sah);
+        report_cell(&excess_csv, "%.4f", 100.0 * (r[k].metrics.sah / ref->metrics.sah - 1.0));
+    }
+    int splits = 0;
+    for (int k = 0; k < n; k++) splits |= &r[k] != ref && r[k].metrics.nodes > 1;
+    /* Scenes too small to time, or never split: the excess alone, on one line, and no
+     * plot points (a microsecond build would squash the plot's time axis). */
+    if (m->count < SUMMARY_MIN_TRIS || !splits) {
+        if (!splits) printf("%s: no bin count splits this scene (left out of the summary).\n", scene);
         printf("%s: SAH excess over the full sweep (sweep-sah %.3f):", scene, ref->metrics.sah);
         for (int k = 0; k < n; k++)
             if (&r[k] != ref) printf(" %s %+.2f%%", r[k].builder, 100.0 * (r[k].metrics.sah / ref->metrics.sah - 1.0));
@@ -152,10 +176,16 @@ static void summary(void)
     printf("Pick: K = %d, the fewest bins whose tree is on average within %.1f%% of the full sweep's (%+.2f%%),\n"
            "at %.2fx the build time of the fastest K.", bins_of[pick], PICK_EXCESS,
            across[pick].excess_sum / across[pick].n, across[pick].time_sum / across[pick].n);
-    if (pick > 0 && across[pick - 1].n)
-        printf(" Halving it to K = %d would save %.0f%% of that time and raise the excess to %+.2f%%.",
-               bins_of[pick - 1], 100.0 * (1.0 - across[pick - 1].time_sum / across[pick].time_sum),
-               across[pick - 1].excess_sum / across[pick - 1].n);
+    if (pick > 0 && across[pick - 1].n) {
+        double t_half = across[pick - 1].time_sum / across[pick - 1].n, t_pick = across[pick].time_sum / across[pick].n;
+        double e_half = across[pick - 1].excess_sum / across[pick - 1].n;
+        if (t_half < t_pick)
+            printf(" Halving it to K = %d would save %.0f%% of that time and raise the excess to %+.2f%%.",
+                   bins_of[pick - 1], 100.0 * (1.0 - t_half / t_pick), e_half);
+        else    /* the bins cost little: timing noise can make the smaller K read slower */
+            printf(" Halving it to K = %d would raise the excess to %+.2f%% and, in these timings, save no time\n"
+                   "(%.2fx against %.2fx).", bins_of[pick - 1], e_half, t_half, t_pick);
+    }
     if (across[NK].n)
         printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, at %.2fx.",
                adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), across[NK].excess_sum / across[NK].n,
@@ -220,7 +250,15 @@ int main(int argc, char **argv)
     plot_init(&excess_plot, "04_binning: SAH excess over the full sweep against build time (points: K)",
               "build time, ms (median)", "SAH excess over the full sweep, %");
     excess_plot.logx = 1;
+    report_init(&excess_csv, "", (int)(sizeof excess_cols / sizeof excess_cols[0]), excess_cols);
     int rc = lesson_main(&L, argc, argv);
+    if (excess_csv.nrows > 0) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/04_binning_excess.csv", driver_opts.out_dir);
+        if (report_write_csv(&excess_csv, path) == 0) printf("wrote %s\n", path);
+        else if (rc < 2) rc = 2;
+    }
+    report_free(&excess_csv);
     if (excess_plot.nseries > 0 && driver_opts.plots) {
         char base[1024];
         snprintf(base, sizeof base, "%s/04_binning_excess_vs_build", driver_opts.out_dir);
