@@ -96,7 +96,12 @@ int plot_write(const plot *p, const char *base)
     for (int i = 0; i < p->nseries; i++) {
         fprintf(f, "%s", i ? ", \\\n     " : "");
         put_quoted(f, dat);
-        fprintf(f, " index %d using 1:2 with %s title ", i, p->series[i].points_only ? "points" : "linespoints");
+        /* gnuplot cycles 8 colours: past 8 series the dash pattern and the point shape
+         * tell lines of the same colour apart. */
+        fprintf(f, " index %d using 1:2 with %s lc %d pt %d", i, p->series[i].points_only ? "points" : "linespoints",
+                i % 8 + 1, i % 13 + 1);
+        if (!p->series[i].points_only) fprintf(f, " dt %d", i / 8 % 5 + 1);
+        fprintf(f, " title ");
         put_quoted(f, p->series[i].name);
         fprintf(f, ", \"\" index %d using 1:2:3 with labels offset char 0.5,0.6 left font \",8\" notitle", i);
     }
