@@ -144,8 +144,8 @@ binned_split binned_best_split(const prim_ref *refs, uint32_t count, double area
         if (best.s.axis < 0) return best;
         best.ax = ax[best.s.axis];
     }
-    /* cost = C_trav + C_isect (A_L N_L + A_R N_R) / A_P, as in lesson 02. */
-    best.s.cost = p.c_trav + p.c_isect * (best_sum / area);
+    /* cost = C_trav + C_isect (A_L N_L + A_R N_R) / A_P: lesson 02's formula. */
+    best.s.cost = sah_cost_of_sum(p, best_sum, area);
     return best;
 }
 
@@ -200,7 +200,7 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
      * (98% on the cow): when the split is not worth it, stop before steps 3 to 5. */
     prim_ref *refs = B->refs + first;
     if (count == 2) {
-        sah_split only = { 0, 1, B->p.c_trav + B->p.c_isect * ((half_area(&refs[0].box) + half_area(&refs[1].box)) / area) };
+        sah_split only = { 0, 1, sah_split_cost(B->p, half_area(&refs[0].box), 1, half_area(&refs[1].box), 1, area) };
         if (!sah_split_worth_it(B->p, &only, count)) return 0;
     }
     /* Step 2: the centroid bounds came with the task. Steps 3 to 5: */
