@@ -20,12 +20,14 @@
 /* The default bin count. build/04_binning --all prints the curve and the pick of
  * its rule (the fewest bins within 1.5% of the full sweep's SAH, on average over the
  * lesson's scenes): 1.8% with 8 bins, 0.9% with 16, 0.5% with 32 and 0.2% with 64,
- * at 1.05x, 1.07x, 1.09x and 1.15x the build time of the fastest K (2026-12-18, box
- * centres as centroids: mesh.c). The rule picks 16; the default stays 32 for the
- * bench's bar of 2% from Embree's tree on meshes it has not seen: on 15 real meshes
- * the adaptive count (node_bins) from 32 gave 0.988-1.011 of Embree's SAH, from 16
- * up to 1.015 (0.3-1.4% worse per mesh), for a build about 2% faster (the curve's
- * 1.07x against 1.09x). */
+ * at 1.17x, 1.23x, 1.25x and 1.31x the build time of the fastest K (2026-12-24,
+ * `taskset -c 0 build/04_binning --all`; box centres as centroids: mesh.c). The
+ * times move from run to run on this shared machine (a review on the other CPU
+ * read 1.16x-1.30x). The rule picks 16; the default stays 32 for the bench's bar of
+ * 2% from Embree's tree on meshes it has not seen: on 15 real meshes the adaptive
+ * count (node_bins) from 32 gave 0.988-1.011 of Embree's SAH, from 16 up to 1.015
+ * (0.3-1.4% worse per mesh), for a build about 2% faster (the curve's 1.23x against
+ * 1.25x). */
 #define BINS_DEFAULT 32
 #define THREADS_MAX 16
 /* Meshes smaller than this build on one thread whatever is asked: starting threads
@@ -76,10 +78,12 @@ size_t build_binned_peak_bytes(uint32_t n, int threads);
  * floor(K (c - cmin) / (cmax - cmin)). A division per triangle and axis is slow, so
  * we multiply by a scale computed once per node and axis. The naive scale
  * K / (cmax - cmin) does NOT stay in range: at c == cmax the product is
- * (cmax - cmin) * fl(K / (cmax - cmin)), and whenever the quotient was rounded up,
- * or the product rounds to K, the floor is K: one past the last bin. In float that
- * happens for most maximal centroids (88% of the random ranges of test_04_binning,
- * which prints the figure). Wald's remedy is a slightly smaller scale, K (1 - eps) /
+ * (cmax - cmin) * fl(K / (cmax - cmin)), which in exact arithmetic is K itself, one
+ * past the last bin (the formula's interval is half open, and cmax is its end).
+ * Only when rounding takes the quotient or the product below K does the floor
+ * land in bin K-1; otherwise it is K. In float, K is what most maximal centroids
+ * get (88% of the random ranges of test_04_binning, which prints the figure).
+ * Wald's remedy is a slightly smaller scale, K (1 - eps) /
  * (cmax - cmin); we take eps = 2^-20, far above float's rounding error (a few
  * 2^-24) and far below anything that moves a bin boundary noticeably.
  *
