@@ -236,8 +236,9 @@ int main(int argc, char **argv)
     snprintf(help, sizeof help,
              "  --bins K         one bin count (%d..%d) against the sweep, instead of the whole curve\n"
              "  --adaptive       with --bins: fewer bins at small nodes, min(K, 4 + N/5) (binning.h)\n"
-             "  --threads T      build with T threads (1..%d; the tree is the same)\n",
-             BINS_MIN, BINS_MAX, THREADS_MAX);
+             "  --threads T      build with T threads (1..%d; the tree is the same; meshes under\n"
+             "                   %u triangles build on one thread)\n",
+             BINS_MIN, BINS_MAX, THREADS_MAX, THREADS_MIN_TRIS);
     static lesson L;
     L.id = "04_binning";
     L.title = "binned SAH (Wald 2007): K bins per axis against the full sweep, all with SAH termination";
