@@ -13,15 +13,15 @@
  * axis = -1 when there is none (fewer than 2 triangles). */
 typedef struct { int axis; uint32_t left_count; double cost; } sah_split;
 
-/* cost = C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P  (MacDonald & Booth 1990; slides 9-11).
- * The areas make A_L/A_P the chance that a ray through the parent hits the left
- * child. a_parent must be > 0; the builder never calls this for a node of zero area. */
-/* The same cost from the sum A_L*N_L + A_R*N_R, for a builder that keeps the sum
+/* The cost below from the sum A_L*N_L + A_R*N_R, for a builder that keeps the sum
  * (lesson 04's bins). */
 static inline double sah_cost_of_sum(sah_params p, double sum, double a_parent)
 {
     return (double)p.c_trav + (double)p.c_isect * (sum / a_parent);
 }
+/* cost = C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P  (MacDonald & Booth 1990; slides 9-11).
+ * The areas make A_L/A_P the chance that a ray through the parent hits the left
+ * child. a_parent must be > 0; the builder never calls this for a node of zero area. */
 static inline double sah_split_cost(sah_params p, double a_left, uint32_t n_left,
                                     double a_right, uint32_t n_right, double a_parent)
 {

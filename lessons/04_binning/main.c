@@ -161,8 +161,8 @@ static void summary(void)
     int pick = -1, rows = 0;
     for (int q = 0; q < NK; q++) rows += across[q].n > 0;
     if (rows < 2) return;
-    printf("\nAcross the scenes of at least %d triangles: mean SAH excess over the sweep, and mean "
-           "build time relative to the fastest K:\n", SUMMARY_MIN_TRIS);
+    printf("\nAcross the scenes of at least %d triangles that some K splits: mean SAH excess over the sweep,\n"
+           "and mean build time relative to the fastest K:\n", SUMMARY_MIN_TRIS);
     for (int q = 0; q < NK; q++) {
         if (!across[q].n) continue;
         double e = across[q].excess_sum / across[q].n, t = across[q].time_sum / across[q].n;
@@ -183,8 +183,8 @@ static void summary(void)
             printf(" Halving it to K = %d would save %.0f%% of that time and raise the excess to %+.2f%%.",
                    bins_of[pick - 1], 100.0 * (1.0 - t_half / t_pick), e_half);
         else    /* the bins cost little: timing noise can make the smaller K read slower */
-            printf(" Halving it to K = %d would raise the excess to %+.2f%% and, in these timings, save no time\n"
-                   "(%.2fx against %.2fx).", bins_of[pick - 1], e_half, t_half, t_pick);
+            printf("\nHalving it to K = %d would raise the excess to %+.2f%% and, in these timings, save no\n"
+                   "time (%.2fx against %.2fx).", bins_of[pick - 1], e_half, t_half, t_pick);
     }
     if (across[NK].n)
         printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, at %.2fx.",
