@@ -22,8 +22,8 @@
  * lesson's scenes): 1.8% with 8 bins, 0.9% with 16, 0.5% with 32 and 0.2% with 64,
  * at 1.17x, 1.23x, 1.25x and 1.31x the build time of the fastest K (2026-12-24,
  * `taskset -c 0 build/04_binning --all`; box centres as centroids: mesh.c). The
- * times move from run to run on this shared machine (a review on the other CPU
- * read 1.16x-1.30x). The rule picks 16; the default stays 32 for the bench's bar of
+ * times move from run to run on this shared machine (two reviews on the other CPU
+ * read 1.16x-1.30x and 1.22x-1.55x); the excesses do not. The rule picks 16; the default stays 32 for the bench's bar of
  * 2% from Embree's tree on meshes it has not seen: on 15 real meshes the adaptive
  * count (node_bins) from 32 gave 0.988-1.011 of Embree's SAH, from 16 up to 1.015
  * (0.3-1.4% worse per mesh), for a build about 2% faster (the curve's 1.23x against
