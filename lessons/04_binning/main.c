@@ -95,6 +95,12 @@ static report excess_csv;
 static plot_series *adaptive_points;    /* K32a: one point per scene, off the scenes' lines */
 static struct { double excess_sum, time_sum; int n; } across[NK + 1];   /* [NK]: adaptive */
 
+/* A tree's SAH cost above the sweep's, in %. */
+static double excess_pct(const variant_result *v, const variant_result *sweep)
+{
+    return 100.0 * (v->metrics.sah / sweep->metrics.sah - 1.0);
+}
+
 static void after_scene(const lesson *L, const char *scene, const mesh *m, const variant_result *r, int n)
 {
     (void)L;
@@ -112,7 +118,7 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
         report_cell(&excess_csv, "%.4f", ref->build.median_ms);
         report_cell(&excess_csv, "%.6f", r[k].metrics.sah);
         report_cell(&excess_csv, "%.6f", ref->metrics.sah);
-        report_cell(&excess_csv, "%.4f", 100.0 * (r[k].metrics.sah / ref->metrics.sah - 1.0));
+        report_cell(&excess_csv, "%.4f", excess_pct(&r[k], ref));
     }
     int splits = 0;
     for (int k = 0; k < n; k++) splits |= &r[k] != ref && r[k].metrics.nodes > 1;
@@ -122,7 +128,7 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
         if (!splits) printf("%s: no bin count splits this scene (left out of the summary).\n", scene);
         printf("%s: SAH excess over the full sweep (sweep-sah %.3f):", scene, ref->metrics.sah);
         for (int k = 0; k < n; k++)
-            if (&r[k] != ref) printf(" %s %+.2f%%", r[k].builder, 100.0 * (r[k].metrics.sah / ref->metrics.sah - 1.0));
+            if (&r[k] != ref) printf(" %s %+.2f%%", r[k].builder, excess_pct(&r[k], ref));
         printf("\n");
         return;
     }
@@ -131,7 +137,7 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
            ref->metrics.sah, ref->build.median_ms);
     for (int k = 0; k < n; k++) {
         if (&r[k] == ref) continue;
-        double excess = 100.0 * (r[k].metrics.sah / ref->metrics.sah - 1.0);
+        double excess = excess_pct(&r[k], ref);
         printf("  %-5s %+7.2f%%  %6.2f ms  %5.1fx faster\n", r[k].builder, excess, r[k].build.median_ms,
                r[k].build.median_ms > 0 ? ref->build.median_ms / r[k].build.median_ms : 0.0);
         int is_adaptive = strcmp(r[k].builder, adaptive_name) == 0;
