@@ -58,6 +58,36 @@ aabb mesh_centroid_bounds(const mesh *m)
     return b;
 }
 
+/* Halves first: a + b may overflow near FLT_MAX, a/2 + b/2 cannot, and a + b = b + a
+ * bit for bit, so both triangles of an edge get the same point. */
+static vec3 midpoint(vec3 a, vec3 b)
+{
+    return v3(0.5f * a.x + 0.5f * b.x, 0.5f * a.y + 0.5f * b.y, 0.5f * a.z + 0.5f * b.z);
+}
+
+int mesh_subdivide(mesh *m, uint32_t at_least)
+{
+    for (uint32_t n = m->count; n < at_least; n *= 4)
+        if (n == 0 || n > MESH_MAX_TRIS / 4) return -1;      /* checked before any round */
+    while (m->count < at_least) {
+        mesh out;
+        if (mesh_alloc(&out, 4 * m->count) != 0) return -1;
+        for (uint32_t i = 0; i < m->count; i++) {
+            const tri *t = &m->tris[i];
+            vec3 a = midpoint(t->v0, t->v1), b = midpoint(t->v1, t->v2), c = midpoint(t->v2, t->v0);
+            /* Three corners and the middle one, each wound as the parent. */
+            out.tris[4 * i + 0] = (tri){ t->v0, a, c };
+            out.tris[4 * i + 1] = (tri){ a, t->v1, b };
+            out.tris[4 * i + 2] = (tri){ c, b, t->v2 };
+            out.tris[4 * i + 3] = (tri){ a, b, c };
+        }
+        mesh_free(m);
+        *m = out;
+    }
+    mesh_update_centroids(m);
+    return 0;
+}
+
 long mesh_find_nonfinite(const mesh *m)
 {
     for (uint32_t i = 0; i < m->count; i++) {

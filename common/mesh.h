@@ -37,6 +37,15 @@ static inline aabb tri_bounds(const tri *t)
     aabb b = aabb_grow(aabb_grow(aabb_grow(aabb_empty(), t->v0), t->v1), t->v2);
     return b;
 }
+/* Split every triangle into four at its edges' midpoints, until the mesh has at least
+ * `at_least` triangles (none when it has that many already): the way a benchmark makes
+ * a real mesh as large as it needs, keeping its shape. A midpoint is computed from its
+ * edge's two ends alone, the same for both triangles that share the edge, so a closed
+ * mesh stays closed. Returns 0, or -1 when the result would pass MESH_MAX_TRIS or the
+ * mesh is empty (the mesh unchanged), or when out of memory (the mesh as the last
+ * whole round left it). */
+int mesh_subdivide(mesh *m, uint32_t at_least);
+
 /* Index of the first triangle with a NaN or infinite coordinate, or -1.
  * Builders call this: a NaN must never reach a box. */
 long mesh_find_nonfinite(const mesh *m);

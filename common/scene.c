@@ -126,6 +126,17 @@ enum {
     NAMED_LOADER_ERROR   /* mesh_load's message, which names its own FILE:LINE */
 };
 
+/* The COUNT field of spec, from cs up to end (NULL: to the end of the string). */
+static int parse_count(const char *spec, const char *cs, const char *end, uint64_t *count,
+                       char *err, size_t errlen)
+{
+    size_t clen = end ? (size_t)(end - cs) : strlen(cs);
+    if (parse_uint(cs, clen, MESH_MAX_TRIS, count) == 0) return 0;
+    set_err(err, errlen, "%s: bad triangle count '%.*s' (expected an integer from 0 to %u)",
+            spec, (int)(clen > 64 ? 64 : clen), cs, (unsigned)MESH_MAX_TRIS);
+    return -1;
+}
+
 /* Try NAME[:COUNT[:SEED]] and cached names. NAMED_NONE if NAME is neither. Errors
  * are written without a location; callers add theirs. */
 static int load_named(const char *spec, mesh *m, char *err, size_t errlen)
@@ -141,13 +152,8 @@ static int load_named(const char *spec, mesh *m, char *err, size_t errlen)
     if (b) {
         uint64_t count = b->default_count, seed = DEFAULT_SEED;
         if (colon) {
-            const char *cs = colon + 1, *colon2 = strchr(cs, ':');
-            size_t clen = colon2 ? (size_t)(colon2 - cs) : strlen(cs);
-            if (parse_uint(cs, clen, MESH_MAX_TRIS, &count) != 0) {
-                set_err(err, errlen, "%s: bad triangle count '%.*s' (expected an integer from 0 to %u)",
-                        spec, (int)(clen > 64 ? 64 : clen), cs, (unsigned)MESH_MAX_TRIS);
-                return NAMED_ERROR;
-            }
+            const char *colon2 = strchr(colon + 1, ':');
+            if (parse_count(spec, colon + 1, colon2, &count, err, errlen) != 0) return NAMED_ERROR;
             if (colon2) {
                 const char *ss = colon2 + 1;
                 if (strchr(ss, ':')) {
@@ -172,9 +178,15 @@ static int load_named(const char *spec, mesh *m, char *err, size_t errlen)
 
     for (const cached_mesh *c = cached_meshes; c->name; c++) {
         if (strcmp(c->name, name) != 0) continue;
+        /* NAME:COUNT: the real mesh subdivided to at least COUNT triangles. */
+        uint64_t count = 0;
         if (colon) {
-            set_err(err, errlen, "%s: the cached mesh '%s' takes no COUNT or SEED", spec, name);
-            return NAMED_ERROR;
+            const char *colon2 = strchr(colon + 1, ':');
+            if (colon2) {
+                set_err(err, errlen, "%s: the cached mesh '%s' takes a COUNT but no SEED", spec, name);
+                return NAMED_ERROR;
+            }
+            if (parse_count(spec, colon + 1, NULL, &count, err, errlen) != 0) return NAMED_ERROR;
         }
         char path[PATH_CAP];
         const char *dir = scene_cache_dir();
@@ -188,7 +200,14 @@ static int load_named(const char *spec, mesh *m, char *err, size_t errlen)
                     spec, path);
             return NAMED_ERROR;
         }
-        return mesh_load(path, m, err, errlen) == 0 ? NAMED_OK : NAMED_LOADER_ERROR;
+        if (mesh_load(path, m, err, errlen) != 0) return NAMED_LOADER_ERROR;
+        if (mesh_subdivide(m, (uint32_t)count) != 0) {
+            set_err(err, errlen, "%s: cannot subdivide %s's %u triangles to %llu (out of memory, or past %u)",
+                    spec, name, m->count, (unsigned long long)count, (unsigned)MESH_MAX_TRIS);
+            mesh_free(m);
+            return NAMED_ERROR;
+        }
+        return NAMED_OK;
     }
     return NAMED_NONE;
 }

@@ -5,7 +5,9 @@
  *   a mesh file         path/to/mesh.obj | .off | .ply | .tri
  *   a scene file        path/to/name.scene (format below)
  *   a built-in          NAME[:COUNT[:SEED]], e.g. sphere, torus:200000, random:1000:7
- *   a cached real mesh  bunny, armadillo, elephant, dragon (after `make scenes`)
+ *   a cached real mesh  bunny, armadillo, elephant, dragon (after `make scenes`);
+ *                       NAME:COUNT subdivides it to at least COUNT triangles
+ *                       (mesh_subdivide), e.g. bunny:1000000 (1,206,528)
  *
  * The .scene format is one record per line; '#' starts a comment:
  *   mesh SPEC                        a mesh file (relative to the scene file) or a built-in

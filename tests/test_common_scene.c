@@ -1,4 +1,5 @@
 /* test_common_scene.c - the built-in generators, SPEC resolution and .scene files. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -6,6 +7,7 @@
 #include <unistd.h>
 #include "test_common.h"
 #include "common/scene.h"
+#include "common/brute.h"
 
 static const double PI = 3.14159265358979323846;
 
@@ -475,7 +477,7 @@ START_TEST(test_spec_errors)
     ASSERT_LOAD_FAILS("/nonexistent/dir/mesh.obj", "no such file");
     ASSERT_LOAD_FAILS("/tmp", "/tmp: is a directory, not a mesh or scene file");
     ASSERT_LOAD_FAILS("", "empty");
-    ASSERT_LOAD_FAILS("bunny:100", "COUNT");
+    ASSERT_LOAD_FAILS("bunny:100:1", "takes a COUNT but no SEED");   /* before the cache is looked at */
 
     /* the name is truncated safely */
     char long_spec[600];
@@ -772,6 +774,20 @@ START_TEST(test_cached_present)
     ck_assert_uint_eq(s.mesh.count, 2);
     ck_assert_str_eq(s.name, "bunny");
     scene_free(&s);
+    /* NAME:COUNT subdivides to at least COUNT: 2 -> 8 -> 32 */
+    ck_assert_msg(scene_load("bunny:8", &s, err, sizeof err) == 0, "%s", err);
+    ck_assert_uint_eq(s.mesh.count, 8);
+    scene_free(&s);
+    ck_assert_msg(scene_load("bunny:9", &s, err, sizeof err) == 0, "%s", err);
+    ck_assert_uint_eq(s.mesh.count, 32);
+    scene_free(&s);
+    ck_assert_msg(scene_load("bunny:0", &s, err, sizeof err) == 0, "%s", err);
+    ck_assert_uint_eq(s.mesh.count, 2);
+    scene_free(&s);
+    ASSERT_LOAD_FAILS("bunny:8:1", "takes a COUNT but no SEED");
+    ASSERT_LOAD_FAILS("bunny:x", "bad triangle count 'x'");
+    ASSERT_LOAD_FAILS("bunny:", "bad triangle count");
+    ASSERT_LOAD_FAILS("bunny:1073741824", "cannot subdivide bunny's 2 triangles to 1073741824");
     const char *p = write_temp_text("cached.scene", "mesh bunny\ncamera eye 0 0 3 target 0 0 0 fov 30\n");
     ck_assert_msg(scene_load(p, &s, err, sizeof err) == 0, "%s", err);
     ck_assert_uint_eq(s.mesh.count, 2);
@@ -784,6 +800,107 @@ START_TEST(test_cached_present)
     ck_assert(strstr(scene_cache_dir(), "scenes/cache") != NULL);
     remove(path);
     rmdir(cache_dir);
+}
+END_TEST
+
+/* --- subdivision (mesh_subdivide) ------------------------------------------------- */
+
+/* Each round splits every triangle into four that keep its corners, its winding and
+ * its surface: a closed mesh stays closed (a midpoint is the same for both triangles
+ * of an edge, bit for bit), and the volume it encloses does not change. */
+START_TEST(test_subdivide_closed)
+{
+    mesh m, orig;
+    ck_assert_int_eq(gen_torus(&m, 2000, 1), 0);
+    ck_assert_int_eq(gen_torus(&orig, 2000, 1), 0);
+    uint32_t n = m.count;
+    double vol = signed_volume(&m);
+    ck_assert_int_eq(mesh_subdivide(&m, n + 1), 0);
+    ck_assert_uint_eq(m.count, 4 * n);
+    ck_assert_msg(is_closed(&m), "one round of subdivision opened the torus");
+    ck_assert_msg(fabs(signed_volume(&m) - vol) < 1e-5 * vol, "volume %g, was %g", signed_volume(&m), vol);
+    for (uint32_t i = 0; i < n; i++) {
+        const tri *p = &orig.tris[i], *c = &m.tris[4 * i];
+        ck_assert(memcmp(&c[0].v0, &p->v0, sizeof p->v0) == 0);
+        ck_assert(memcmp(&c[1].v1, &p->v1, sizeof p->v1) == 0);
+        ck_assert(memcmp(&c[2].v2, &p->v2, sizeof p->v2) == 0);
+        double a = area2(p), sum = 0.0;
+        for (int k = 0; k < 4; k++) {
+            ck_assert_msg(area2(&c[k]) > 0.0, "child %d of triangle %u has no area", k, i);
+            sum += area2(&c[k]);
+        }
+        ck_assert_msg(fabs(sum - a) < 1e-5 * a, "triangle %u: children's area %g, its own %g", i, sum, a);
+    }
+    /* the centroids are the children's */
+    for (uint32_t i = 0; i < m.count; i++) {
+        aabb b = tri_bounds(&m.tris[i]);
+        ck_assert(m.centroids[i].x >= b.min.x && m.centroids[i].x <= b.max.x);
+    }
+    /* two more rounds, to at least 16n + 1 */
+    ck_assert_int_eq(mesh_subdivide(&m, 16 * n + 1), 0);
+    ck_assert_uint_eq(m.count, 64 * n);
+    ck_assert_msg(is_closed(&m), "three rounds of subdivision opened the torus");
+    ck_assert_msg(fabs(signed_volume(&m) - vol) < 1e-5 * vol, "volume %g, was %g", signed_volume(&m), vol);
+    mesh_free(&m);
+    mesh_free(&orig);
+}
+END_TEST
+
+/* The rays of the watertight test through the new vertices, where six triangles
+ * meet, and through the new edges: from inside the closed surface, none may leak. */
+START_TEST(test_subdivide_watertight)
+{
+    mesh m;
+    ck_assert_int_eq(gen_sphere(&m, 200, 1), 0);
+    ck_assert_int_eq(mesh_subdivide(&m, m.count + 1), 0);
+    const vec3 inside[] = { { 0.0f, 0.0f, 0.0f }, { 0.31f, -0.2f, 0.17f } };
+    uint32_t leaks = 0, rays = 0;
+    for (size_t o = 0; o < sizeof inside / sizeof inside[0]; o++)
+        for (uint32_t i = 3; i < m.count; i += 4) {     /* the middle child: its corners are new */
+            const tri *t = &m.tris[i];
+            const vec3 aim[] = { t->v0, t->v1, t->v2, v3_scale(v3_add(t->v0, t->v1), 0.5f) };
+            for (int k = 0; k < 4; k++) {
+                ray r = ray_make(inside[o], v3_sub(aim[k], inside[o]));
+                hit h = hit_none(INFINITY);
+                brute_intersect(&m, &r, TRI_WATERTIGHT, &h);
+                leaks += h.prim == NO_HIT;
+                rays++;
+            }
+        }
+    ck_assert_uint_gt(rays, 1000);
+    ck_assert_msg(leaks == 0, "%u of %u rays left the subdivided sphere", leaks, rays);
+    mesh_free(&m);
+}
+END_TEST
+
+START_TEST(test_subdivide_limits)
+{
+    mesh m, orig;
+    ck_assert_int_eq(gen_random(&m, 300, 5), 0);
+    ck_assert_int_eq(gen_random(&orig, 300, 5), 0);
+    /* already large enough: nothing changes */
+    ck_assert_int_eq(mesh_subdivide(&m, 0), 0);
+    ck_assert_int_eq(mesh_subdivide(&m, 300), 0);
+    ck_assert(same_mesh(&m, &orig));
+    /* past MESH_MAX_TRIS: refused before any round, the mesh as it was
+     * (300 * 4^11 is about 1.26e9, past 2^30) */
+    ck_assert_int_eq(mesh_subdivide(&m, MESH_MAX_TRIS), -1);
+    ck_assert(same_mesh(&m, &orig));
+    mesh_free(&m);
+    mesh_free(&orig);
+    /* an empty mesh cannot grow */
+    ck_assert_int_eq(gen_empty(&m, 0, 1), 0);
+    ck_assert_int_eq(mesh_subdivide(&m, 0), 0);
+    ck_assert_int_eq(mesh_subdivide(&m, 1), -1);
+    ck_assert_uint_eq(m.count, 0);
+    mesh_free(&m);
+    /* near FLT_MAX the midpoints stay finite (a/2 + b/2, not (a + b)/2) */
+    ck_assert_int_eq(mesh_alloc(&m, 1), 0);
+    m.tris[0] = (tri){ { FLT_MAX, FLT_MAX, 0.0f }, { -FLT_MAX, FLT_MAX, 0.0f }, { FLT_MAX, -FLT_MAX, FLT_MAX } };
+    ck_assert_int_eq(mesh_subdivide(&m, 4), 0);
+    ck_assert_uint_eq(m.count, 4);
+    ck_assert(all_finite(&m));
+    mesh_free(&m);
 }
 END_TEST
 
@@ -814,5 +931,8 @@ TCase *tcase_scene(void)
     tcase_add_test(tc, test_scene_file_errors);
     tcase_add_test(tc, test_cached_missing);
     tcase_add_test(tc, test_cached_present);
+    tcase_add_test(tc, test_subdivide_closed);
+    tcase_add_test(tc, test_subdivide_watertight);
+    tcase_add_test(tc, test_subdivide_limits);
     return tc;
 }

@@ -1,7 +1,9 @@
 /* BENCH 04 - the binned build against Intel Embree 3 (or 4), on one thread and on two, and
  * traversal of the tree against Embree's, from one run on one machine.
  *
- * Prints, per mesh (the four real meshes and 1M random triangles):
+ * Prints, per mesh (the four real meshes; the largest of them, the elephant, subdivided
+ * twice to 1.42M triangles, the issue's "subdivided scene of at least 1M triangles";
+ * and 1M random triangles, its "random" one, the harder of the two):
  *   1. build: ours on one thread (K = BINS_DEFAULT, adaptive: fewer bins at small
  *      nodes, binning.h's node_bins, as Embree's builder does) and Embree's rtcCommitScene
  *      (device "threads=1", RTC_BUILD_QUALITY_MEDIUM), in ms and Mtri/s; the SAH
@@ -62,7 +64,8 @@
 #endif
 
 #define REPS 7
-static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", "dragon", "random:1000000" };
+static const char *const default_scenes[] = { "bunny", "armadillo", "elephant", "dragon", "elephant:1000000",
+                                              "random:1000000" };
 #define MAX_SCENES 16
 
 /* --- Builds, timed ---------------------------------------------------------- */
@@ -84,8 +87,9 @@ static const binned_options timed_build = BINNED_OPTIONS_DEFAULT;
  * on 1M random triangles. C_trav 1.5, 2.5 and 3 were no better (README, Benchmarks). */
 static const binned_options traced_build = { { 2.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
-/* The first column of the tables: scene_tag's short name, cut to 15 characters. */
-#define TAG_WIDTH 15
+/* The first column of the tables: scene_tag's short name, cut to 16 characters
+ * (elephant_1000000 whole). */
+#define TAG_WIDTH 16
 
 static int pinned_cpu = -1;   /* harness_pin's answer in main: the CPU, or -1 */
 
@@ -554,7 +558,7 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
 #endif
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
-    printf("%-15s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
+    printf("%-16s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
            mrays_per_s((double)n, t.ours_mt));
     if (theirs) printf("%8.2f %7.2f %7.2f ", mrays_per_s((double)n, t.theirs), t.wt_ratio, t.mt_ratio);
     else printf("%8s %7s %7s ", "-", "-", "-");
@@ -608,7 +612,7 @@ int main(int argc, char **argv)
     printf("binned build: K = %d bins, adaptive (min(K, 4 + N/5) at a node of N), SAH termination (lesson 03),\n"
            "C_trav = C_isect = 1; median of %d rounds after a warm-up; in each round ours on one thread, ours on two\n"
            "and Embree's run back to back; the ratios are the medians of the rounds' ratios\n\n", BINS_DEFAULT, REPS);
-    printf("%-15s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s %11s\n", "scene", "tris", "ours ms", "Mtri/s",
+    printf("%-16s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s %11s\n", "scene", "tris", "ours ms", "Mtri/s",
            "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri",
            "faults o/e");
     report_target build_speed = { "one-thread build at least as fast as Embree's (ours/emb <= 1)", 0, 0, "" };
@@ -650,13 +654,13 @@ int main(int argc, char **argv)
         fault_pair(faults, sizeof faults, t.one.faults, t.theirs.faults);
 #ifdef HAVE_EMBREE
         double esah = embree_sah(dev, m);
-        printf("%-15s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", tag,
+        printf("%-16s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", tag,
                m->count, t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall,
                t.ratio_cpu, sah, esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri, faults);
         report_target_add(&build_speed, tag, t.ratio_wall, t.ratio_wall <= 1.0);
         report_target_add(&build_sah, tag, sah / esah, sah / esah <= 1.02);
 #else
-        printf("%-15s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", tag, m->count,
+        printf("%-16s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", tag, m->count,
                t.one.wall, ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri, faults);
 #endif
         fflush(stdout);
@@ -694,7 +698,7 @@ int main(int argc, char **argv)
            "wt/emb, mt/emb: the median of the rounds' speed ratios; emb-sse2, wt/sse2: Embree held to SSE2 (device\n"
            "\"threads=1,isa=sse2\"), our instruction set):\n",
            traced_build.bins, traced_build.sah.c_trav, traced_build.sah.c_isect, TRACE_ROUNDS);
-    printf("%-15s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
+    printf("%-16s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
            "tri/r", "ours-wt", "ours-mt", "embree", "wt/emb", "mt/emb", "emb-sse2", "wt/sse2", "disagree", "checked",
            "wt wr/gr", "mt wr/gr", "emb wr/gr");
     for (int si = 0; si < NSCENES; si++) {
