@@ -93,7 +93,9 @@ static const char *const excess_cols[] = { "scene", "builder", "tris", "build_ms
                                            "sweep_sah", "excess_pct" };
 static report excess_csv;
 static plot_series *adaptive_points;    /* K32a: one point per scene, off the scenes' lines */
-static struct { double excess_sum, time_sum; int n; } across[NK + 1];   /* [NK]: adaptive */
+/* Per K ([NK]: the adaptive K32a), over the summary's scenes: the sums for the means,
+ * and the scene where the excess was largest. */
+static struct { double excess_sum, time_sum, worst; char worst_scene[64]; int n; } across[NK + 1];
 
 /* A tree's SAH cost above the sweep's, in %. */
 static double excess_pct(const variant_result *v, const variant_result *sweep)
@@ -147,6 +149,10 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
         else if (ps) plot_add_point(ps, r[k].build.median_ms, excess, r[k].builder + 1);
         for (int q = 0; q <= NK; q++)
             if (strcmp(r[k].builder, q < NK ? names[q] : adaptive_name) == 0) {
+                if (!across[q].n || excess > across[q].worst) {
+                    across[q].worst = excess;
+                    snprintf(across[q].worst_scene, sizeof across[q].worst_scene, "%s", scene);
+                }
                 across[q].excess_sum += excess;
                 across[q].time_sum += r[k].build.median_ms / fastest;
                 across[q].n++;
@@ -154,48 +160,53 @@ static void after_scene(const lesson *L, const char *scene, const mesh *m, const
     }
 }
 
-/* The pick: the fewest bins whose tree is on average within 1.5% of the full
- * sweep's. Why 1.5%: the issue's bar is 2% of Embree's tree, and Embree's own is
+/* The pick: the fewest bins whose tree is within 1% of the full sweep's on every
+ * scene, the worst one included (a default must hold on the scene at hand, not on
+ * average). Why 1%: the issue's bar is 2% of Embree's tree, and Embree's tree was
  * 1.1-2.1% above the sweep's on the real meshes (2026-12-18, box centres as
  * centroids; Embree's SAH from `make bench`, the sweep's from `build/04_binning
- * --all`). Fewer bins save little: binning and partitioning cost per triangle, not
- * per bin, so halving K saves a few percent of build time while the excess nearly
- * doubles. */
-#define PICK_EXCESS 1.5
+ * --all`), so a tree within 1% is no worse than Embree's on any of them. Fewer bins
+ * save little: binning and partitioning cost per triangle, not per bin, so halving
+ * K saves a few percent of build time while the excess nearly doubles. */
+#define PICK_WORST 1.0
 static void summary(void)
 {
     int pick = -1, rows = 0;
     for (int q = 0; q < NK; q++) rows += across[q].n > 0;
     if (rows < 2) return;
-    printf("\nAcross the scenes of at least %d triangles that some K splits: mean SAH excess over the sweep,\n"
-           "and mean build time relative to the fastest K:\n", SUMMARY_MIN_TRIS);
+    printf("\nAcross the scenes of at least %d triangles that some K splits: SAH excess over the sweep,\n"
+           "mean and worst, and mean build time relative to the fastest K:\n", SUMMARY_MIN_TRIS);
     for (int q = 0; q < NK; q++) {
         if (!across[q].n) continue;
         double e = across[q].excess_sum / across[q].n, t = across[q].time_sum / across[q].n;
-        printf("  K=%-4d %+6.2f%%  %5.2fx  (%d scenes)\n", bins_of[q], e, t, across[q].n);
-        if (pick < 0 && e <= PICK_EXCESS) pick = q;
+        char where[72];
+        snprintf(where, sizeof where, "(%s)", across[q].worst_scene);
+        printf("  K=%-4d %+6.2f%%  worst %+6.2f%% %-12s  %5.2fx  (%d scenes)\n", bins_of[q], e, across[q].worst,
+               where, t, across[q].n);
+        if (pick < 0 && across[q].worst <= PICK_WORST) pick = q;
     }
     if (pick < 0) {
-        printf("No K is within %.1f%% of the sweep on average.\n", PICK_EXCESS);
+        printf("No K is within %.1f%% of the sweep on every scene.\n", PICK_WORST);
         return;
     }
-    printf("Pick: K = %d, the fewest bins whose tree is on average within %.1f%% of the full sweep's (%+.2f%%),\n"
-           "at %.2fx the build time of the fastest K.", bins_of[pick], PICK_EXCESS,
-           across[pick].excess_sum / across[pick].n, across[pick].time_sum / across[pick].n);
+    printf("Pick: K = %d, the fewest bins whose tree is within %.1f%% of the full sweep's on every scene\n"
+           "(worst %+.2f%%, %s; mean %+.2f%%), at %.2fx the build time of the fastest K.", bins_of[pick], PICK_WORST,
+           across[pick].worst, across[pick].worst_scene, across[pick].excess_sum / across[pick].n,
+           across[pick].time_sum / across[pick].n);
     if (pick > 0 && across[pick - 1].n) {
         double t_half = across[pick - 1].time_sum / across[pick - 1].n, t_pick = across[pick].time_sum / across[pick].n;
-        double e_half = across[pick - 1].excess_sum / across[pick - 1].n;
         if (t_half < t_pick)
-            printf(" Halving it to K = %d would save %.0f%% of that time and raise the excess to %+.2f%%.",
-                   bins_of[pick - 1], 100.0 * (1.0 - t_half / t_pick), e_half);
+            printf("\nHalving it to K = %d would save %.0f%% of that time and let %s reach %+.2f%%.", bins_of[pick - 1],
+                   100.0 * (1.0 - t_half / t_pick), across[pick - 1].worst_scene, across[pick - 1].worst);
         else    /* the bins cost little: timing noise can make the smaller K read slower */
-            printf("\nHalving it to K = %d would raise the excess to %+.2f%% and, in these timings, save no\n"
-                   "time (%.2fx against %.2fx).", bins_of[pick - 1], e_half, t_half, t_pick);
+            printf("\nHalving it to K = %d would let %s reach %+.2f%% and, in these timings, save no\n"
+                   "time (%.2fx against %.2fx).", bins_of[pick - 1], across[pick - 1].worst_scene,
+                   across[pick - 1].worst, t_half, t_pick);
     }
     if (across[NK].n)
-        printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, at %.2fx.",
-               adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), across[NK].excess_sum / across[NK].n,
-               across[NK].time_sum / across[NK].n);
+        printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, worst %+.2f%%,\n"
+               "at %.2fx.", adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), across[NK].excess_sum / across[NK].n,
+               across[NK].worst, across[NK].time_sum / across[NK].n);
     printf("\nThe bar is 2%% of Embree's tree, which was 1.1-2.1%% above the sweep's on the real meshes\n"
            "(Embree's SAH as `make bench` prints it).\n"
            "BINS_DEFAULT is %d%s.\n", BINS_DEFAULT,
