@@ -116,9 +116,19 @@ void report_target_add(report_target *t, const char *scene, double value, int me
 {
     t->runs++;
     if (met) { t->met++; return; }
-    size_t len = strlen(t->missed), room = sizeof t->missed - len;
-    int n = snprintf(t->missed + len, room, "%s%s %.3f", len ? ", " : "", scene, value);
-    if (n < 0 || (size_t)n >= room) memcpy(t->missed + sizeof t->missed - 4, "...", 4);   /* cut short */
+    /* Room is always kept for the mark, so that a figure is never cut in half
+     * ("cow 1.0..." for 1.013 would read as another figure). An entry ends in its
+     * figure's digits, so a list ending in "..." has been cut: nothing more goes in. */
+    static const char mark[] = ", ...";
+    size_t len = strlen(t->missed);
+    if (len >= 3 && strcmp(t->missed + len - 3, "...") == 0) return;
+    char entry[sizeof t->missed];
+    int n = snprintf(entry, sizeof entry, "%s%s %.3f", len ? ", " : "", scene, value);
+    if (n >= 0 && len + (size_t)n + sizeof mark <= sizeof t->missed) {
+        memcpy(t->missed + len, entry, (size_t)n + 1);
+        return;
+    }
+    snprintf(t->missed + len, sizeof t->missed - len, "%s", len ? mark : mark + 2);
 }
 
 void report_target_print(const report_target *t, const char *none, FILE *f)

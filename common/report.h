@@ -30,8 +30,8 @@ void report_free(report *r);
 
 /* One target of an issue (a speed or quality bar), tallied over the scenes of a
  * run: how many met it, and the ones that did not with their figure, in the order
- * added (cut short with "..." when they do not fit). A benchmark's verdict lines
- * come from these. Initialize as { "what it asks", 0, 0, "" }. */
+ * added: whole entries only, and ", ..." after the last that fits. A benchmark's
+ * verdict lines come from these. Initialize as { "what it asks", 0, 0, "" }. */
 typedef struct { const char *what; int met, runs; char missed[256]; } report_target;
 
 void report_target_add(report_target *t, const char *scene, double value, int met);

@@ -251,7 +251,8 @@ START_TEST(test_report_target_tally)
     report_target all = { "all met", 0, 0, "" };
     report_target_add(&all, "a", 1.0, 1);
     ck_assert_msg(strstr(target_line(&all, "-"), " 1 of 1\n") != NULL, "%s", target_line(&all, "-"));
-    /* 100 misses of 20-character names: the list stops at its buffer, marked. */
+    /* 100 misses of 20-character names: the list stops inside its buffer, after the
+     * last whole entry that fits, marked; every figure listed is whole. */
     report_target many = { "many", 0, 0, "" };
     for (int i = 0; i < 100; i++) {
         char name[32];
@@ -262,25 +263,37 @@ START_TEST(test_report_target_tally)
     ck_assert_int_eq(many.runs, 100);
     ck_assert_int_eq(many.met, 0);
     size_t len = strlen(many.missed);
-    ck_assert_uint_eq(len, sizeof many.missed - 1);
-    ck_assert_str_eq(many.missed + len - 3, "...");
-    ck_assert(strncmp(many.missed, "scene_number_0000000 1.500, scene_number_0000001 1.500", 54) == 0);
-    /* At the edge: a miss that fills the buffer exactly is kept whole, unmarked; one
-     * character more is cut and marked. A 240-character name leaves 10 bytes after
-     * its entry of 246 ("NAME 1.000"). */
-    char name[241];
+    ck_assert_str_eq(many.missed + len - 5, ", ...");
+    int listed = 0;
+    for (const char *p = many.missed; strncmp(p, "...", 3) != 0; listed++) {
+        char want[40];
+        snprintf(want, sizeof want, "scene_number_%07d 1.500, ", listed);
+        ck_assert_msg(strncmp(p, want, strlen(want)) == 0, "entry %d: '%.30s'", listed, p);
+        p += strlen(want);
+    }
+    ck_assert_int_eq(listed, 9);                /* 9 entries of 26 + ", ..." in 255 */
+    /* At the edge: an entry is kept when it leaves room for the mark (", ...") and
+     * the NUL, else dropped whole and the mark written. A 240-character name gives an
+     * entry of 246 ("NAME 1.000"), which leaves 10 bytes. */
+    char name[256];
     memset(name, 'n', 240);
     name[240] = '\0';
     report_target fits = { "fits", 0, 0, "" }, over = { "over", 0, 0, "" };
     report_target_add(&fits, name, 1.0, 0);
     report_target_add(&over, name, 1.0, 0);
     ck_assert_uint_eq(strlen(fits.missed), 246);
-    report_target_add(&fits, "b", 0.5, 0);                   /* ", b 0.500": 9 + NUL = 10 */
-    report_target_add(&over, "bb", 0.5, 0);                  /* ", bb 0.500": 10 + NUL = 11 */
-    ck_assert_uint_eq(strlen(fits.missed), sizeof fits.missed - 1);
-    ck_assert_str_eq(fits.missed + 246, ", b 0.500");
-    ck_assert_uint_eq(strlen(over.missed), sizeof over.missed - 1);
-    ck_assert_str_eq(over.missed + 246, ", bb 0...");               /* the last 3 characters give way */
+    memset(name, 'n', 251);
+    name[251] = '\0';
+    report_target_add(&over, name, 0.5, 0);                  /* does not fit: the mark */
+    ck_assert_str_eq(over.missed + 246, ", ...");
+    report_target_add(&over, "b", 0.5, 0);                   /* after the mark: nothing more */
+    ck_assert_str_eq(over.missed + 246, ", ...");
+    ck_assert_int_eq(over.runs, 3);
+    /* a first entry that does not fit leaves the mark alone */
+    report_target first = { "first", 0, 0, "" };
+    report_target_add(&first, name, 0.5, 0);
+    ck_assert_str_eq(first.missed, "...");
+    ck_assert_str_eq(target_line(&first, "-") + 65, " 0 of 1  (not: ...)\n");
 }
 END_TEST
 
