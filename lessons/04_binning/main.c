@@ -93,6 +93,27 @@ static const char *const excess_cols[] = { "scene", "builder", "tris", "build_ms
                                            "sweep_sah", "excess_pct" };
 static report excess_csv;
 static plot_series *adaptive_points;    /* K32a: one point per scene, off the scenes' lines */
+/* Labels on one line of the excess plot only, the one that starts furthest left
+ * (the fastest build, usually a line on its own): every line runs through K = 2 to
+ * 256 in the same order, and labels on all of them piled up where lines crowd.
+ * Its K32a point is labelled "32a"; K32a's other points are not. */
+static void label_one_line(plot *p)
+{
+    int keep = -1;
+    for (int i = 0; i < p->nseries; i++)
+        if (!p->series[i].points_only && p->series[i].n > 0 && (keep < 0 || p->series[i].x[0] < p->series[keep].x[0]))
+            keep = i;
+    for (int i = 0; i < p->nseries; i++) {
+        plot_series *s = &p->series[i];
+        for (int k = 0; k < s->n; k++) {
+            int own = s->points_only ? keep >= 0 && strncmp(s->label[k], p->series[keep].name, sizeof s->label[k] - 1) == 0
+                                     : i == keep;     /* a label keeps 23 characters of the scene */
+            if (own && s->points_only) snprintf(s->label[k], sizeof s->label[k], "%s", adaptive_name + 1);
+            else if (!own) s->label[k][0] = '\0';
+        }
+    }
+}
+
 /* Per K ([NK]: the adaptive K32a), over the summary's scenes: the sums for the means,
  * and the scene where the excess was largest. */
 static struct { double excess_sum, time_sum, worst; char worst_scene[64]; int n; } across[NK + 1];
@@ -265,7 +286,7 @@ int main(int argc, char **argv)
     L.variants = variants;
     L.nvariants = nv;
     L.after_scene = after_scene;
-    plot_init(&excess_plot, "04_binning: SAH excess over the full sweep against build time (points: K)",
+    plot_init(&excess_plot, "04_binning: SAH excess over the sweep against build time (K = 2 to 256 along each line)",
               "build time, ms (median)", "SAH excess over the full sweep, %");
     excess_plot.logx = 1;
     report_init(&excess_csv, "", (int)(sizeof excess_cols / sizeof excess_cols[0]), excess_cols);
@@ -278,6 +299,7 @@ int main(int argc, char **argv)
     }
     report_free(&excess_csv);
     if (excess_plot.nseries > 0 && driver_opts.plots) {
+        label_one_line(&excess_plot);
         char base[1024];
         snprintf(base, sizeof base, "%s/04_binning_excess_vs_build", driver_opts.out_dir);
         int w = plot_write(&excess_plot, base);
