@@ -69,7 +69,7 @@ TEST_SUITES := common $(LESSONS) stiff
 TEST_BINS   := $(TEST_SUITES:%=$(BUILD)/test_%)
 test_objs    = $(patsubst %.c,$(BUILD)/%.o,$(wildcard tests/test_$(1).c tests/test_$(1)_*.c)) $(BUILD)/tests/test_util.o
 
-.PHONY: all run test bench benches scenes screenshots deps clean help stiff
+.PHONY: all run test bench benches benches-without-embree scenes screenshots deps clean help stiff
 all: $(LESSON_BINS)
 
 help:
@@ -140,6 +140,11 @@ stiff: $(BUILD)/stiff
 
 # Build the benchmarks without running them (CI compiles them with -Werror).
 benches: $(BENCH_BINS)
+
+# The benches as a machine without Embree compiles them (make benches used Embree
+# where it is installed): a syntax check with the build's flags, for CI's -Werror.
+benches-without-embree: $(BUILD)/config.mk
+	@for b in lessons/*/bench.c; do $(CC) -fsyntax-only $(CPPFLAGS) $(WARN) $(CFLAGS) $$b || exit 1; done
 
 # make bench: the peers came first (above); then build and run every bench.
 bench: $(BENCH_BINS)
