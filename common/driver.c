@@ -28,7 +28,8 @@ static void usage(const lesson *L, FILE *f)
         "usage: %s [SCENE...] [options]\n"
         "%s\n\n"
         "SCENE is a mesh file (.obj .off .ply .tri), a .scene file, a built-in NAME[:COUNT[:SEED]]\n"
-        "or a cached real mesh (bunny armadillo elephant dragon; `make scenes`). Default: %s.\n"
+        "or a cached real mesh (bunny armadillo elephant dragon; `make scenes`), NAME:COUNT subdivided\n"
+        "to at least COUNT triangles. Default: %s.\n"
         "Built-ins:",
         L->id, L->title, L->default_scene);
     for (const builtin_scene *b = builtin_scenes; b->name; b++) fprintf(f, " %s", b->name);

@@ -58,20 +58,21 @@ aabb mesh_centroid_bounds(const mesh *m)
     return b;
 }
 
-/* Halves first: a + b may overflow near FLT_MAX, a/2 + b/2 cannot, and a + b = b + a
- * bit for bit, so both triangles of an edge get the same point. */
-static vec3 midpoint(vec3 a, vec3 b)
-{
-    return v3(0.5f * a.x + 0.5f * b.x, 0.5f * a.y + 0.5f * b.y, 0.5f * a.z + 0.5f * b.z);
-}
+/* In double, as box_mid above: the sum of two floats cannot overflow there, a
+ * subnormal coordinate keeps its digits (0.5f * a would lose its last bit: two
+ * corners at the smallest subnormal had their midpoint at 0), and a + b = b + a bit
+ * for bit, so both triangles of an edge get the same point. */
+static float mid(float a, float b) { return (float)(((double)a + b) * 0.5); }
+static vec3 midpoint(vec3 a, vec3 b) { return v3(mid(a.x, b.x), mid(a.y, b.y), mid(a.z, b.z)); }
 
 int mesh_subdivide(mesh *m, uint32_t at_least)
 {
+    if (m->count < at_least && m->count == 0) return MESH_SUBDIVIDE_EMPTY;
     for (uint32_t n = m->count; n < at_least; n *= 4)
-        if (n == 0 || n > MESH_MAX_TRIS / 4) return -1;      /* checked before any round */
+        if (n > MESH_MAX_TRIS / 4) return MESH_SUBDIVIDE_TOO_MANY;      /* before any round */
     while (m->count < at_least) {
         mesh out;
-        if (mesh_alloc(&out, 4 * m->count) != 0) return -1;
+        if (mesh_alloc(&out, 4 * m->count) != 0) return MESH_SUBDIVIDE_NO_MEMORY;
         for (uint32_t i = 0; i < m->count; i++) {
             const tri *t = &m->tris[i];
             vec3 a = midpoint(t->v0, t->v1), b = midpoint(t->v1, t->v2), c = midpoint(t->v2, t->v0);
@@ -81,10 +82,10 @@ int mesh_subdivide(mesh *m, uint32_t at_least)
             out.tris[4 * i + 2] = (tri){ c, b, t->v2 };
             out.tris[4 * i + 3] = (tri){ a, b, c };
         }
+        mesh_update_centroids(&out);     /* every round: a later one may run out of memory */
         mesh_free(m);
         *m = out;
     }
-    mesh_update_centroids(m);
     return 0;
 }
 

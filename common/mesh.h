@@ -41,9 +41,12 @@ static inline aabb tri_bounds(const tri *t)
  * `at_least` triangles (none when it has that many already): the way a benchmark makes
  * a real mesh as large as it needs, keeping its shape. A midpoint is computed from its
  * edge's two ends alone, the same for both triangles that share the edge, so a closed
- * mesh stays closed. Returns 0, or -1 when the result would pass MESH_MAX_TRIS or the
- * mesh is empty (the mesh unchanged), or when out of memory (the mesh as the last
- * whole round left it). */
+ * mesh stays closed. (Far from the origin, rounds past the float resolution of the
+ * coordinates round midpoints onto corners: such children have no area.) Returns 0,
+ * or one of the reasons below: EMPTY and TOO_MANY (past MESH_MAX_TRIS) leave the mesh
+ * as it was; NO_MEMORY leaves it as the last whole round made it, centroids
+ * included. */
+enum { MESH_SUBDIVIDE_EMPTY = -1, MESH_SUBDIVIDE_TOO_MANY = -2, MESH_SUBDIVIDE_NO_MEMORY = -3 };
 int mesh_subdivide(mesh *m, uint32_t at_least);
 
 /* Index of the first triangle with a NaN or infinite coordinate, or -1.

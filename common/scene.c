@@ -5,7 +5,8 @@
  *   1. an existing file (not a directory): .scene here, anything else by mesh_load;
  *   2. NAME[:COUNT[:SEED]] with NAME a built-in: generated (default count from
  *      builtin_scenes, default seed 1);
- *   3. NAME a cached real mesh: loaded from scene_cache_dir();
+ *   3. NAME[:COUNT] with NAME a cached real mesh: loaded from scene_cache_dir(), and
+ *      subdivided to at least COUNT triangles when a COUNT is given;
  *   4. otherwise an error listing what exists.
  * Whatever fails, *s is left empty and err holds one line saying why. */
 #include <ctype.h>
@@ -201,9 +202,14 @@ static int load_named(const char *spec, mesh *m, char *err, size_t errlen)
             return NAMED_ERROR;
         }
         if (mesh_load(path, m, err, errlen) != 0) return NAMED_LOADER_ERROR;
-        if (mesh_subdivide(m, (uint32_t)count) != 0) {
-            set_err(err, errlen, "%s: cannot subdivide %s's %u triangles to %llu (out of memory, or past %u)",
-                    spec, name, m->count, (unsigned long long)count, (unsigned)MESH_MAX_TRIS);
+        uint32_t loaded = m->count;
+        int why = mesh_subdivide(m, (uint32_t)count);
+        if (why != 0) {
+            set_err(err, errlen, "%s: cannot subdivide %s's %u triangles to %llu: %s", spec, name, loaded,
+                    (unsigned long long)count,
+                    why == MESH_SUBDIVIDE_EMPTY      ? "the mesh has none"
+                    : why == MESH_SUBDIVIDE_TOO_MANY ? "past the 2^30 triangles a mesh may have"
+                                                     : "out of memory");
             mesh_free(m);
             return NAMED_ERROR;
         }

@@ -787,7 +787,19 @@ START_TEST(test_cached_present)
     ASSERT_LOAD_FAILS("bunny:8:1", "takes a COUNT but no SEED");
     ASSERT_LOAD_FAILS("bunny:x", "bad triangle count 'x'");
     ASSERT_LOAD_FAILS("bunny:", "bad triangle count");
-    ASSERT_LOAD_FAILS("bunny:1073741824", "cannot subdivide bunny's 2 triangles to 1073741824");
+    ASSERT_LOAD_FAILS("bunny:1073741824", "cannot subdivide bunny's 2 triangles to 1073741824: past the 2^30");
+    /* an empty cached mesh cannot be subdivided, and says so */
+    char dpath[700];
+    snprintf(dpath, sizeof dpath, "%s/ChineseDragon-10kv.off", cache_dir);
+    f = fopen(dpath, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs("OFF\n0 0 0\n", f);
+    fclose(f);
+    ASSERT_LOAD_FAILS("dragon:5", "cannot subdivide dragon's 0 triangles to 5: the mesh has none");
+    ck_assert_msg(scene_load("dragon", &s, err, sizeof err) == 0, "%s", err);    /* as it is, it loads */
+    ck_assert_uint_eq(s.mesh.count, 0);
+    scene_free(&s);
+    remove(dpath);
     const char *p = write_temp_text("cached.scene", "mesh bunny\ncamera eye 0 0 3 target 0 0 0 fov 30\n");
     ck_assert_msg(scene_load(p, &s, err, sizeof err) == 0, "%s", err);
     ck_assert_uint_eq(s.mesh.count, 2);
@@ -831,11 +843,13 @@ START_TEST(test_subdivide_closed)
         }
         ck_assert_msg(fabs(sum - a) < 1e-5 * a, "triangle %u: children's area %g, its own %g", i, sum, a);
     }
-    /* the centroids are the children's */
-    for (uint32_t i = 0; i < m.count; i++) {
-        aabb b = tri_bounds(&m.tris[i]);
-        ck_assert(m.centroids[i].x >= b.min.x && m.centroids[i].x <= b.max.x);
-    }
+    /* the centroids are the children's, as mesh_update_centroids makes them */
+    vec3 *got = malloc((size_t)m.count * sizeof *got);
+    ck_assert_ptr_nonnull(got);
+    memcpy(got, m.centroids, (size_t)m.count * sizeof *got);
+    mesh_update_centroids(&m);
+    ck_assert(memcmp(got, m.centroids, (size_t)m.count * sizeof *got) == 0);
+    free(got);
     /* two more rounds, to at least 16n + 1 */
     ck_assert_int_eq(mesh_subdivide(&m, 16 * n + 1), 0);
     ck_assert_uint_eq(m.count, 64 * n);
@@ -884,15 +898,25 @@ START_TEST(test_subdivide_limits)
     ck_assert(same_mesh(&m, &orig));
     /* past MESH_MAX_TRIS: refused before any round, the mesh as it was
      * (300 * 4^11 is about 1.26e9, past 2^30) */
-    ck_assert_int_eq(mesh_subdivide(&m, MESH_MAX_TRIS), -1);
+    ck_assert_int_eq(mesh_subdivide(&m, MESH_MAX_TRIS), MESH_SUBDIVIDE_TOO_MANY);
     ck_assert(same_mesh(&m, &orig));
     mesh_free(&m);
     mesh_free(&orig);
     /* an empty mesh cannot grow */
     ck_assert_int_eq(gen_empty(&m, 0, 1), 0);
     ck_assert_int_eq(mesh_subdivide(&m, 0), 0);
-    ck_assert_int_eq(mesh_subdivide(&m, 1), -1);
+    ck_assert_int_eq(mesh_subdivide(&m, 1), MESH_SUBDIVIDE_EMPTY);
     ck_assert_uint_eq(m.count, 0);
+    mesh_free(&m);
+    /* subnormal coordinates keep their digits: a triangle flat at the smallest
+     * subnormal z has children flat there too (halving first gave them z = 0) */
+    const float d = 0x1p-149f;
+    ck_assert_int_eq(mesh_alloc(&m, 1), 0);
+    m.tris[0] = (tri){ { 0.0f, 0.0f, d }, { 1.0f, 0.0f, d }, { 0.0f, 1.0f, d } };
+    ck_assert_int_eq(mesh_subdivide(&m, 16), 0);
+    ck_assert_uint_eq(m.count, 16);
+    for (uint32_t i = 0; i < m.count; i++)
+        ck_assert_msg(m.tris[i].v0.z == d && m.tris[i].v1.z == d && m.tris[i].v2.z == d, "child %u left z = 2^-149", i);
     mesh_free(&m);
     /* near FLT_MAX the midpoints stay finite (a/2 + b/2, not (a + b)/2) */
     ck_assert_int_eq(mesh_alloc(&m, 1), 0);

@@ -558,8 +558,8 @@ static void trace_report(const char *scene, const char *what, const bvh *b, cons
 #endif
     size_t disagree, wrong[3], graze[3];
     size_t checked = count_wrong(m, rays, n, ours, moller, theirs, &disagree, wrong, graze);
-    printf("%-16s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", scene, what, n, nodes, tris, mrays_per_s((double)n, t.ours_wt),
-           mrays_per_s((double)n, t.ours_mt));
+    printf("%-*s %-8s %8zu %6.1f %6.1f %8.2f %8.2f ", TAG_WIDTH, scene, what, n, nodes, tris,
+           mrays_per_s((double)n, t.ours_wt), mrays_per_s((double)n, t.ours_mt));
     if (theirs) printf("%8.2f %7.2f %7.2f ", mrays_per_s((double)n, t.theirs), t.wt_ratio, t.mt_ratio);
     else printf("%8s %7s %7s ", "-", "-", "-");
     if (theirs_sse2) printf("%8.2f %7.2f ", mrays_per_s((double)n, t.theirs_sse2), t.wt_ratio_sse2);
@@ -612,7 +612,7 @@ int main(int argc, char **argv)
     printf("binned build: K = %d bins, adaptive (min(K, 4 + N/5) at a node of N), SAH termination (lesson 03),\n"
            "C_trav = C_isect = 1; median of %d rounds after a warm-up; in each round ours on one thread, ours on two\n"
            "and Embree's run back to back; the ratios are the medians of the rounds' ratios\n\n", BINS_DEFAULT, REPS);
-    printf("%-16s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s %11s\n", "scene", "tris", "ours ms", "Mtri/s",
+    printf("%-*s %8s %8s %7s %8s %7s %8s %8s %8s %8s %8s %8s %7s %5s %5s %11s\n", TAG_WIDTH, "scene", "tris", "ours ms", "Mtri/s",
            "embree", "Mtri/s", "ours/emb", "cpu o/e", "SAH", "embSAH", "SAH o/e", "2thr ms", "x", "same", "B/tri",
            "faults o/e");
     report_target build_speed = { "one-thread build at least as fast as Embree's (ours/emb <= 1)", 0, 0, "" };
@@ -654,13 +654,13 @@ int main(int argc, char **argv)
         fault_pair(faults, sizeof faults, t.one.faults, t.theirs.faults);
 #ifdef HAVE_EMBREE
         double esah = embree_sah(dev, m);
-        printf("%-16s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", tag,
+        printf("%-*s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", TAG_WIDTH, tag,
                m->count, t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall,
                t.ratio_cpu, sah, esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri, faults);
         report_target_add(&build_speed, tag, t.ratio_wall, t.ratio_wall <= 1.0);
         report_target_add(&build_sah, tag, sah / esah, sah / esah <= 1.02);
 #else
-        printf("%-16s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", tag, m->count,
+        printf("%-*s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", TAG_WIDTH, tag, m->count,
                t.one.wall, ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri, faults);
 #endif
         fflush(stdout);
@@ -698,7 +698,7 @@ int main(int argc, char **argv)
            "wt/emb, mt/emb: the median of the rounds' speed ratios; emb-sse2, wt/sse2: Embree held to SSE2 (device\n"
            "\"threads=1,isa=sse2\"), our instruction set):\n",
            traced_build.bins, traced_build.sah.c_trav, traced_build.sah.c_isect, TRACE_ROUNDS);
-    printf("%-16s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", "scene", "rays", "n", "node/r",
+    printf("%-*s %-8s %8s %6s %6s %8s %8s %8s %7s %7s %8s %7s %8s %8s %10s %10s %10s\n", TAG_WIDTH, "scene", "rays", "n", "node/r",
            "tri/r", "ours-wt", "ours-mt", "embree", "wt/emb", "mt/emb", "emb-sse2", "wt/sse2", "disagree", "checked",
            "wt wr/gr", "mt wr/gr", "emb wr/gr");
     for (int si = 0; si < NSCENES; si++) {

@@ -197,13 +197,16 @@ static void summary(void)
     if (rows < 2) return;
     printf("\nAcross the scenes of at least %d triangles that some K splits: SAH excess over the sweep,\n"
            "mean and worst, and mean build time relative to the fastest K:\n", SUMMARY_MIN_TRIS);
+    int width = 0;                                  /* of the widest "(scene)" */
+    for (int q = 0; q < NK; q++)
+        if (across[q].n && (int)strlen(across[q].worst_scene) + 2 > width) width = (int)strlen(across[q].worst_scene) + 2;
     for (int q = 0; q < NK; q++) {
         if (!across[q].n) continue;
         double e = across[q].excess_sum / across[q].n, t = across[q].time_sum / across[q].n;
         char where[72];
         snprintf(where, sizeof where, "(%s)", across[q].worst_scene);
-        printf("  K=%-4d %+6.2f%%  worst %+6.2f%% %-12s  %5.2fx  (%d scenes)\n", bins_of[q], e, across[q].worst,
-               where, t, across[q].n);
+        printf("  K=%-4d %+6.2f%%  worst %+6.2f%% %-*s  %5.2fx  (%d scene%s)\n", bins_of[q], e, across[q].worst,
+               width, where, t, across[q].n, across[q].n == 1 ? "" : "s");
         if (pick < 0 && across[q].worst <= PICK_WORST) pick = q;
     }
     if (pick < 0) {
