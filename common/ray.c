@@ -61,6 +61,26 @@ static inline int take_hit(hit *h, float t, float u, float v, uint32_t prim)
     return 0;
 }
 
+/* Whether p + s d lies in the box [lo - tol, hi + tol] for some s in [-slack, slack]:
+ * a slab test in double, from p. */
+static int ray_near_box(const double p[3], const double d[3], double slack, const double lo[3], const double hi[3],
+                        double tol)
+{
+    double s0 = -slack, s1 = slack;
+    for (int k = 0; k < 3; k++) {
+        double a = lo[k] - tol - p[k], b = hi[k] + tol - p[k];
+        if (d[k] == 0.0) {
+            if (a > 0.0 || b < 0.0) return 0;
+            continue;
+        }
+        double sa = a / d[k], sb = b / d[k];
+        if (sa > sb) { double x = sa; sa = sb; sb = x; }
+        if (sa > s0) s0 = sa;
+        if (sb < s1) s1 = sb;
+    }
+    return s0 <= s1;
+}
+
 /* Both tests decide inside/outside their own way, then finish here, on the rare path
  * of a ray that passed the edge tests:
  *  - The normal is formed in double, so a triangle without area (a point, a segment,
@@ -114,8 +134,18 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
         if (ok > scale) scale = ok;
     }
     const double tol = 0x1p-21 * scale;
-    for (int k = 0; k < 3; k++)
-        if (p[k] < lo[k] - tol || p[k] > hi[k] + tol) return 0;
+    int inside = 1;
+    for (int k = 0; k < 3; k++) inside &= p[k] >= lo[k] - tol && p[k] <= hi[k] + tol;
+    /* Across the ray, not at p: where the ray meets the plane at a grazing angle, the
+     * edge tests' rounding across the ray moves p along the plane by that much over
+     * the sine of the angle. A ray from inside a torus to one of its vertices, 1
+     * degree off the surface, crossed the plane of the triangle the edge tests chose
+     * 5.1e-7 outside its box (tol: 4.4e-7), and of the six triangles at the vertex
+     * none was hit (a review, 2026-12-24). So the ray passes when some point of it
+     * lies within tol of the plane and of the box: a slab test of the stretch of the
+     * ray within tol of the plane, |t' - t| <= tol |n| / |n.d|, against the box grown
+     * by tol. Only for a p outside the box; the usual hit does not come here. */
+    if (!inside && !ray_near_box(p, d, tol * sqrt(d3_dot(n, n)) / fabs(nd), lo, hi, tol)) return 0;
     float tf = (float)t;
     if (!(tf > RAY_TMIN && tf <= h->t)) return 0;
     return take_hit(h, tf, u, v, prim);

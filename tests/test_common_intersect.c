@@ -953,6 +953,72 @@ START_TEST(test_judge_subnormal_t)
 }
 END_TEST
 
+/* A ray from inside a closed torus to one of its vertices crosses the surface there,
+ * unless the fan of triangles at the vertex folds over the ray (some face the ray,
+ * some face away: a saddle the ray touches, where rounding may let it pass). Both
+ * tests' hits end in finish_hit, which rejected the one triangle the watertight test
+ * chose when the ray met its plane at a grazing angle (1 degree): the point moved
+ * 5.1e-7 along the plane, past the 4.4e-7 allowed at p. The first ray below is that
+ * one (a review, 2026-12-24); then every vertex from three points inside the tube,
+ * on the torus and subdivided once. */
+static int fan_folds(const mesh *m, vec3 vertex, vec3 d)
+{
+    int front = 0, back = 0;
+    for (uint32_t j = 0; j < m->count; j++) {
+        const tri *t = &m->tris[j];
+        if (memcmp(&t->v0, &vertex, sizeof vertex) && memcmp(&t->v1, &vertex, sizeof vertex) &&
+            memcmp(&t->v2, &vertex, sizeof vertex))
+            continue;
+        float nd = v3_dot(v3_cross(v3_sub(t->v1, t->v0), v3_sub(t->v2, t->v0)), d);
+        front += nd < 0.0f;
+        back += nd > 0.0f;
+    }
+    return front && back;
+}
+
+START_TEST(test_watertight_grazing_vertex)
+{
+    mesh m;
+    ck_assert_int_eq(gen_torus(&m, 2000, 1), 0);
+    ck_assert_int_eq(mesh_subdivide(&m, 16 * m.count), 0);
+    double u = 0.4 + 1.57 * 3;
+    vec3 in = v3((float)cos(u), 0.0f, (float)sin(u)), aim = m.tris[19628].v1;
+    ray r = ray_make(in, v3_sub(aim, in));
+    hit h = hit_none(INFINITY);
+    brute_intersect(&m, &r, TRI_WATERTIGHT, &h);
+    ck_assert_msg(h.prim != NO_HIT && h.t <= 1.0f + 1e-6f, "the grazing ray left the torus (prim %u, t %g)", h.prim, h.t);
+    mesh_free(&m);
+
+    const vec3 inside[] = { { 0.387f, 0.0f, -0.922f }, { 1.0f, 0.1f, 0.0f }, { -0.7f, -0.2f, 0.7f } };
+    for (int rounds = 0; rounds <= 2; rounds += 2) {
+        ck_assert_int_eq(gen_torus(&m, 2000, 1), 0);
+        ck_assert_int_eq(mesh_subdivide(&m, rounds ? 16 * m.count : 0), 0);
+        bvh b;                                   /* a tree, for speed: it answers as brute force */
+        char err[256];
+        ck_assert_msg(bvh_init(&b, &m, err, sizeof err) == 0, "%s", err);
+        split_halves(&b, &m, 4);
+        bvh_finish(&b, &m);
+        uint32_t rays = 0, leaks = 0, folds = 0;
+        for (size_t o = 0; o < sizeof inside / sizeof inside[0]; o++)
+            for (uint32_t i = 0; i < m.count; i++) {
+                vec3 d = v3_sub(m.tris[i].v1, inside[o]);
+                ray q = ray_make(inside[o], d);
+                hit g = hit_none(INFINITY);
+                bvh_intersect(&b, &m, &q, TRI_WATERTIGHT, &g, NULL);
+                rays++;
+                if (g.t <= 1.0f + 1e-5f) continue;
+                if (fan_folds(&m, m.tris[i].v1, d)) folds++;
+                else leaks++;
+            }
+        /* Before the change: 0 and 17 such leaks, of 6,000 and 96,000 rays. */
+        ck_assert_msg(leaks == 0, "%u of %u rays from inside left the torus (%d rounds)", leaks, rays, rounds);
+        ck_assert_uint_lt(folds, rays / 500);           /* 4 of 6000 and 31 of 96,000 when written */
+        bvh_free(&b);
+        mesh_free(&m);
+    }
+}
+END_TEST
+
 TCase *tcase_intersect(void)
 {
     TCase *tc = tcase_create("intersect");
@@ -970,6 +1036,7 @@ TCase *tcase_intersect(void)
     tcase_add_loop_test(tc, test_tri_near_edge, 0, 2);
     tcase_add_loop_test(tc, test_watertight_grid, 0, 2);
     tcase_add_test(tc, test_watertight_exact_zero);
+    tcase_add_test(tc, test_watertight_grazing_vertex);
     tcase_add_test(tc, test_watertight_setup);
     tcase_add_loop_test(tc, test_watertight_octahedron, 0, 2);
     tcase_add_test(tc, test_slab_basic);
