@@ -854,6 +854,12 @@ START_TEST(test_subdivide_closed)
     ck_assert_int_eq(mesh_subdivide(&m, 16 * n + 1), 0);
     ck_assert_uint_eq(m.count, 64 * n);
     ck_assert_msg(is_closed(&m), "three rounds of subdivision opened the torus");
+    got = malloc((size_t)m.count * sizeof *got);
+    ck_assert_ptr_nonnull(got);
+    memcpy(got, m.centroids, (size_t)m.count * sizeof *got);
+    mesh_update_centroids(&m);
+    ck_assert(memcmp(got, m.centroids, (size_t)m.count * sizeof *got) == 0);
+    free(got);
     ck_assert_msg(fabs(signed_volume(&m) - vol) < 1e-5 * vol, "volume %g, was %g", signed_volume(&m), vol);
     mesh_free(&m);
     mesh_free(&orig);

@@ -25,10 +25,11 @@
  * bins, 1.6% with 16, 0.8% with 32 and 0.5% with 64 (the means 1.8, 0.9, 0.5 and
  * 0.2%), at 1.16x, 1.22x, 1.24x and 1.30x the build time of the fastest K: the
  * rule picks 32. The times move from run to run on this shared machine (reviews on
- * the other CPU read 1.16x-1.55x); the excesses do not. The 2% bar of the bench is
- * against Embree's tree on meshes the lesson has not seen: on 15 real meshes the
- * adaptive count (node_bins) from 32 gave 0.988-1.011 of Embree's SAH, and from 16
- * up to 1.015 (0.3-1.4% worse per mesh), for a build about 2% faster. */
+ * the other CPU read 1.16x-1.55x); the excesses do not. Against the bench's bar of
+ * 2% from Embree's tree: on 15 real meshes (the bench's four and 11 more from
+ * scenes/cache) the adaptive count (node_bins) from 32 gave 0.988-1.011 of Embree's
+ * SAH, and from 16 up to 1.015 (0.3-1.4% worse per mesh), for a build about 2%
+ * faster. */
 #define BINS_DEFAULT 32
 #define THREADS_MAX 16
 /* Meshes smaller than this build on one thread whatever is asked: starting threads
