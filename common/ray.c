@@ -62,9 +62,9 @@ static inline int take_hit(hit *h, float t, float u, float v, uint32_t prim)
 }
 
 /* Whether p + s d lies in the box [lo - tol, hi + tol] for some s in [-slack, slack]:
- * a slab test in double, from p. */
+ * a slab test in double, from p. When it does, *s is the one such s nearest 0. */
 static int ray_near_box(const double p[3], const double d[3], double slack, const double lo[3], const double hi[3],
-                        double tol)
+                        double tol, double *s)
 {
     double s0 = -slack, s1 = slack;
     for (int k = 0; k < 3; k++) {
@@ -78,6 +78,7 @@ static int ray_near_box(const double p[3], const double d[3], double slack, cons
         if (sa > s0) s0 = sa;
         if (sb < s1) s1 = sb;
     }
+    *s = s0 > 0.0 ? s0 : s1 < 0.0 ? s1 : 0.0;
     return s0 <= s1;
 }
 
@@ -144,8 +145,17 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
      * none was hit (a review, 2026-12-24). So the ray passes when some point of it
      * lies within tol of the plane and of the box: a slab test of the stretch of the
      * ray within tol of the plane, |t' - t| <= tol |n| / |n.d|, against the box grown
-     * by tol. Only for a p outside the box; the usual hit does not come here. */
-    if (!inside && !ray_near_box(p, d, tol * sqrt(d3_dot(n, n)) / fabs(nd), lo, hi, tol)) return 0;
+     * by tol. The hit is then at that point (the one nearest the plane), not where
+     * the ray crosses the plane, which may lie far outside the box, where traversal
+     * does not look (a second review: a ray 3e-6 degrees off a plane crossed it 0.155
+     * units off the box, and brute force and the BVH disagreed). Only for a p outside
+     * the box; the usual hit does not come here. */
+    if (!inside) {
+        double s;
+        if (!ray_near_box(p, d, tol * sqrt(d3_dot(n, n)) / fabs(nd), lo, hi, tol, &s)) return 0;
+        t += s;
+        if (!(t > RAY_TMIN && t <= (double)FLT_MAX)) return 0;
+    }
     float tf = (float)t;
     if (!(tf > RAY_TMIN && tf <= h->t)) return 0;
     return take_hit(h, tf, u, v, prim);

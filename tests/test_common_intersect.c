@@ -960,7 +960,10 @@ END_TEST
  * chose when the ray met its plane at a grazing angle (1 degree): the point moved
  * 5.1e-7 along the plane, past the 4.4e-7 allowed at p. The first ray below is that
  * one (a review, 2026-12-24); then every vertex from three points inside the tube,
- * on the torus and subdivided once. */
+ * on the torus and on the torus subdivided twice. Last, a ray 3e-6 degrees off a
+ * plane, which crosses it 0.155 units off its triangle's box: the hit, accepted near
+ * the box, must be reported there, or the BVH (which does not look at the crossing)
+ * and brute force disagree (a second review). */
 static int fan_folds(const mesh *m, vec3 vertex, vec3 d)
 {
     int front = 0, back = 0;
@@ -1016,6 +1019,18 @@ START_TEST(test_watertight_grazing_vertex)
         bvh_free(&b);
         mesh_free(&m);
     }
+
+    ck_assert_int_eq(gen_torus(&m, 2000, 1), 0);
+    bvh b;
+    char err[256];
+    ck_assert_msg(bvh_init(&b, &m, err, sizeof err) == 0, "%s", err);
+    split_halves(&b, &m, 4);
+    bvh_finish(&b, &m);
+    ray g = ray_make(v3(-0x1.87d03p+0f, -0x1.283ddap+0f, -0x1.a9caf6p-3f),
+                     v3(0x1.6c76f4p-1f, 0x1.58ef76p-1f, -0x1.96873cp-3f));
+    ck_assert_uint_eq(ray_unlike_brute(&b, &m, TRI_WATERTIGHT, g), 0);
+    bvh_free(&b);
+    mesh_free(&m);
 }
 END_TEST
 
