@@ -22,6 +22,11 @@ void mesh_free(mesh *m)
     memset(m, 0, sizeof *m);
 }
 
+/* The point halfway between a and b, in double: the sum of two floats cannot
+ * overflow there, a subnormal keeps its digits (0.5f * a would lose its last bit),
+ * and a + b = b + a bit for bit. */
+static float mid(float a, float b) { return (float)(((double)a + b) * 0.5); }
+
 /* A triangle's "centroid" is the centre of its bounding box, as in pbrt (the
  * centroid of a primitive's bounds, BVHPrimitiveInfo) and Embree (PrimRef::center2,
  * lower + upper): the SAH scores boxes, and boxes are what the split sorts. Against
@@ -31,8 +36,7 @@ void mesh_free(mesh *m)
  * centre lies in the box, finite for every finite triangle. */
 static float box_mid(float a, float b, float c)
 {
-    float lo = f_min(f_min(a, b), c), hi = f_max(f_max(a, b), c);
-    return (float)(((double)lo + hi) * 0.5);
+    return mid(f_min(f_min(a, b), c), f_max(f_max(a, b), c));
 }
 
 void mesh_update_centroids(mesh *m)
@@ -58,11 +62,9 @@ aabb mesh_centroid_bounds(const mesh *m)
     return b;
 }
 
-/* In double, as box_mid above: the sum of two floats cannot overflow there, a
- * subnormal coordinate keeps its digits (0.5f * a would lose its last bit: two
- * corners at the smallest subnormal had their midpoint at 0), and a + b = b + a bit
- * for bit, so both triangles of an edge get the same point. */
-static float mid(float a, float b) { return (float)(((double)a + b) * 0.5); }
+/* An edge's midpoint by mid (above), from its two ends alone: both triangles of the
+ * edge get the same point, and at the smallest subnormal it is not rounded to 0 as
+ * a/2 + b/2 was. */
 static vec3 midpoint(vec3 a, vec3 b) { return v3(mid(a.x, b.x), mid(a.y, b.y), mid(a.z, b.z)); }
 
 int mesh_subdivide(mesh *m, uint32_t at_least)

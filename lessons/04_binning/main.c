@@ -20,7 +20,7 @@
  * Prints:  the driver's table (build ms, nodes, depth, SAH cost, SAH/best, render
  *          ms, Mrays/s, nodes and triangles tested per ray, hits unlike brute force),
  *          the per-scene excess over the sweep, and the final pick of K (with
- *          K32a's mean excess and time beside it).
+ *          K32a's mean and worst excess and its time beside it).
  * Writes:  the driver's pictures of every builder side by side (out/04_binning_*.png),
  *          out/04_binning.csv, out/04_binning_excess.csv (the excess over the
  *          sweep, per scene and K), out/04_binning_sah_vs_build.png (SAH/best against
@@ -117,6 +117,8 @@ static void label_one_line(plot *p)
 /* Per K ([NK]: the adaptive K32a), over the summary's scenes: the sums for the means,
  * and the scene where the excess was largest. */
 static struct { double excess_sum, time_sum, worst; char worst_scene[64]; int n; } across[NK + 1];
+static double mean_excess(int q) { return across[q].excess_sum / across[q].n; }
+static double mean_time(int q) { return across[q].time_sum / across[q].n; }
 
 /* A tree's SAH cost above the sweep's, in %. */
 static double excess_pct(const variant_result *v, const variant_result *sweep)
@@ -202,11 +204,10 @@ static void summary(void)
         if (across[q].n && (int)strlen(across[q].worst_scene) + 2 > width) width = (int)strlen(across[q].worst_scene) + 2;
     for (int q = 0; q < NK; q++) {
         if (!across[q].n) continue;
-        double e = across[q].excess_sum / across[q].n, t = across[q].time_sum / across[q].n;
         char where[72];
         snprintf(where, sizeof where, "(%s)", across[q].worst_scene);
-        printf("  K=%-4d %+6.2f%%  worst %+6.2f%% %-*s  %5.2fx  (%d scene%s)\n", bins_of[q], e, across[q].worst,
-               width, where, t, across[q].n, across[q].n == 1 ? "" : "s");
+        printf("  K=%-4d %+6.2f%%  worst %+6.2f%% %-*s  %5.2fx  (%d scene%s)\n", bins_of[q], mean_excess(q),
+               across[q].worst, width, where, mean_time(q), across[q].n, across[q].n == 1 ? "" : "s");
         if (pick < 0 && across[q].worst <= PICK_WORST) pick = q;
     }
     if (pick < 0) {
@@ -215,10 +216,9 @@ static void summary(void)
     }
     printf("Pick: K = %d, the fewest bins whose tree is within %.1f%% of the full sweep's on every scene\n"
            "(worst %+.2f%%, %s; mean %+.2f%%), at %.2fx the build time of the fastest K.", bins_of[pick], PICK_WORST,
-           across[pick].worst, across[pick].worst_scene, across[pick].excess_sum / across[pick].n,
-           across[pick].time_sum / across[pick].n);
+           across[pick].worst, across[pick].worst_scene, mean_excess(pick), mean_time(pick));
     if (pick > 0 && across[pick - 1].n) {
-        double t_half = across[pick - 1].time_sum / across[pick - 1].n, t_pick = across[pick].time_sum / across[pick].n;
+        double t_half = mean_time(pick - 1), t_pick = mean_time(pick);
         if (t_half < t_pick)
             printf("\nHalving it to K = %d would save %.0f%% of that time and let %s reach %+.2f%%.", bins_of[pick - 1],
                    100.0 * (1.0 - t_half / t_pick), across[pick - 1].worst_scene, across[pick - 1].worst);
@@ -229,8 +229,8 @@ static void summary(void)
     }
     if (across[NK].n)
         printf("\n%s (K = %d, fewer bins at nodes under %d triangles: binning.h, node_bins): %+.2f%%, worst %+.2f%%,\n"
-               "at %.2fx.", adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), across[NK].excess_sum / across[NK].n,
-               across[NK].worst, across[NK].time_sum / across[NK].n);
+               "at %.2fx.", adaptive_name, BINS_DEFAULT, 5 * (BINS_DEFAULT - 4), mean_excess(NK), across[NK].worst,
+               mean_time(NK));
     printf("\nThe bar is 2%% of Embree's tree, which was 1.1-2.1%% above the sweep's on the real meshes\n"
            "(Embree's SAH as `make bench` prints it).\n"
            "BINS_DEFAULT is %d%s.\n", BINS_DEFAULT,
