@@ -245,8 +245,10 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
         return isfinite(vs) && adet > edet && (vs < 0.0f ? vs < -ev : us + vs - adet > ew)
                    ? 0 : moller_double(r, tr, prim, h);
     /* The ray passed all three edges in float; an acceptance, too, stands only
-     * beyond the bounds. */
-    if (!(us > eu && vs > ev && adet - us - vs > ew && adet > edet)) return moller_double(r, tr, prim, h);
+     * beyond the bounds. det's sign needs no bound of its own here: the three
+     * barycentrics' numerators sum to det, so when each is positive beyond its
+     * bound, det is too (test_moller_defers_within_bound checks the others). */
+    if (!(us > eu && vs > ev && adet - us - vs > ew)) return moller_double(r, tr, prim, h);
     /* No test of t's sign here: in float it cancels away on slivers and on origins
      * near the plane, and over- or underflows with the cube of the size (each of
      * these measured missing hits in front of the origin). finish_hit forms t in

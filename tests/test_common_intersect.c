@@ -390,6 +390,154 @@ START_TEST(test_tri_needles_and_slivers)
 }
 END_TEST
 
+/* Moller-Trumbore's contract (common/ray.c): where a float decision lies within its
+ * error bound, double precision decides. So on rays whose answer is certain in
+ * double, the float test gives the double answer, also where float alone would
+ * not: at points inside an edge by less than float's error, and on rays so nearly
+ * parallel to the plane that det's float sign cannot be trusted. The reference is
+ * Moller-Trumbore in double on the same float inputs, whose every difference and
+ * product of floats is exact or rounds once; a ray on which one of its four signs
+ * (det, u, v, 1 - u - v) or t's is within 2^-40 of that value's sum of magnitudes
+ * is left out. brute_judge cannot see these rays: they are within its grazing
+ * band. The measured counts are printed: how many rays float alone got wrong,
+ * which the bounds must send to double. */
+typedef struct { int hit, certain; } mt_reference;
+
+static mt_reference mt_double_reference(vec3 o, vec3 dv, const tri *t)
+{
+    double e1[3], e2[3], s[3], p[3], q[3], d[3] = { dv.x, dv.y, dv.z };
+    d3_sub(e1, t->v1, t->v0);
+    d3_sub(e2, t->v2, t->v0);
+    d3_sub(s, o, t->v0);
+    d3_cross(p, d, e2);
+    d3_cross(q, s, e1);
+    double pa[3], qa[3];
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, b = (k + 2) % 3;
+        pa[k] = fabs(d[a] * e2[b]) + fabs(d[b] * e2[a]);
+        qa[k] = fabs(s[a] * e1[b]) + fabs(s[b] * e1[a]);
+    }
+    double det = d3_dot(e1, p), un = d3_dot(s, p), vn = d3_dot(d, q), tn = d3_dot(e2, q), wn = det - un - vn;
+    double mdet = 0, mu = 0, mv = 0, mt = 0;
+    for (int k = 0; k < 3; k++) {
+        mdet += fabs(e1[k]) * pa[k]; mu += fabs(s[k]) * pa[k];
+        mv += fabs(d[k]) * qa[k];    mt += fabs(e2[k]) * qa[k];
+    }
+    const double rel = 0x1p-40;
+    mt_reference r;
+    r.certain = fabs(det) > rel * mdet && fabs(un) > rel * mu && fabs(vn) > rel * mv &&
+                fabs(wn) > rel * (mdet + mu + mv) && fabs(tn) > rel * mt;
+    double sg = det < 0 ? -1.0 : 1.0;
+    r.hit = sg * un > 0 && sg * vn > 0 && sg * wn > 0 && sg * tn > 0;
+    return r;
+}
+
+START_TEST(test_moller_defers_within_bound)
+{
+    static const float sizes[] = { 1e-3f, 1.0f, 1e3f }, offsets[] = { 0.0f, 1e3f, 1e6f };
+    rng g = rng_seed(31);
+    int rays[2] = { 0, 0 }, hits[2] = { 0, 0 }, disagree[2] = { 0, 0 }, float_wrong[2] = { 0, 0 };
+    for (int tries = 0; rays[0] + rays[1] < 60000 && tries < 200000; tries++) {
+        int family = tries & 1;          /* 0: just inside an edge; 1: nearly parallel */
+        float size = sizes[rng_u32(&g) % COUNT(sizes)], off = offsets[rng_u32(&g) % COUNT(offsets)];
+        vec3 c = v3_scale(rand_unit(&g), off);
+        vec3 a = v3_add(c, v3_scale(rand_box(&g, -1, 1), size)), b = v3_add(c, v3_scale(rand_box(&g, -1, 1), size));
+        vec3 third = v3_add(c, v3_scale(rand_box(&g, -1, 1), size));
+        if (rng_u32(&g) % 2) {            /* a needle or a sliver, as above */
+            double eta = exp(rng_range(&g, (float)log(1e-6), (float)log(1e-2)));
+            vec3 base = rng_u32(&g) & 1 ? b : v3_add(a, v3_scale(v3_sub(b, a), rng_range(&g, 0.1f, 0.9f)));
+            third = v3_add(base, v3_scale(rand_box(&g, -1, 1), (float)(eta * size)));
+        }
+        tri t = mk_tri(a, b, third);
+        /* Nearly parallel rays start near v0, placed at 0: there an origin's float
+         * rounding is tiny against the triangle, and so is its height over the plane. */
+        if (family == 1) t = mk_tri(v3(0, 0, 0), v3_sub(t.v1, t.v0), v3_sub(t.v2, t.v0));
+        if (zero_area(&t)) continue;
+        const vec3 *v[3] = { &t.v0, &t.v1, &t.v2 };
+        double n[3], e[3], f[3], x[3];
+        {
+            double e1[3], e2[3];
+            d3_sub(e1, t.v1, t.v0);
+            d3_sub(e2, t.v2, t.v0);
+            d3_cross(n, e1, e2);
+        }
+        double nl = sqrt(d3_dot(n, n));
+        vec3 d, o;
+        if (family == 0) {
+            /* A point inside one of the three edges by 2^-12 to 4 float units, and a
+             * direction at least 0.2 (in cosine) off the plane. */
+            int i0 = (int)(rng_u32(&g) % 3);
+            double in[3];
+            for (int k = 0; k < 3; k++) {
+                x[k] = v3_axis(*v[i0], k);
+                e[k] = (double)v3_axis(*v[(i0 + 1) % 3], k) - x[k];
+                f[k] = (double)v3_axis(*v[(i0 + 2) % 3], k) - x[k];
+            }
+            d3_cross(in, n, e);
+            double inl = sqrt(d3_dot(in, in)), unit = ldexp(fmax(fabs((double)off), (double)size), -24);
+            double along = rng_range(&g, 0.02f, 0.98f), inside = ldexp(1.0, -12 + (int)(rng_u32(&g) % 15)) * unit;
+            for (int k = 0; k < 3; k++) x[k] += along * e[k] + inside * in[k] / inl;
+            d = rand_unit(&g);
+            if (fabs(v3_dot(d, v3((float)(n[0] / nl), (float)(n[1] / nl), (float)(n[2] / nl)))) < 0.2) continue;
+            float dist = size * rng_range(&g, 0.5f, 20.0f);
+            o = v3((float)(x[0] - dist * d.x), (float)(x[1] - dist * d.y), (float)(x[2] - dist * d.z));
+        } else {
+            /* An origin near v0 and near the plane, and a direction in the plane but
+             * for a tilt of 2^-30 to 2^-16 radians: det is then within its bound. The
+             * float roundings of o and d move where the ray crosses the plane, so some
+             * of these rays hit and some miss, in float and in double alike. */
+            double in[3], w = rng_range(&g, 0.1f, 0.8f);
+            if (rng_u32(&g) % 2)        /* along the edge v0 v2 (u near 0): s . p's sign is in doubt too */
+                w = exp(rng_range(&g, (float)log(1e-9), (float)log(1e-4)));
+            for (int k = 0; k < 3; k++) {
+                e[k] = (double)v3_axis(t.v1, k) - v3_axis(t.v0, k);
+                f[k] = (double)v3_axis(t.v2, k) - v3_axis(t.v0, k);
+                in[k] = w * e[k] + (1.0 - w) * f[k];          /* towards the far edge */
+            }
+            double inl = sqrt(d3_dot(in, in)), tilt = ldexp(1.0, -30 + (int)(rng_u32(&g) % 15));
+            double side = rng_u32(&g) & 1 ? 1.0 : -1.0, start = exp(rng_range(&g, (float)log(1e-4), (float)log(0.05)));
+            double dd[3];
+            for (int k = 0; k < 3; k++) dd[k] = in[k] / inl - side * tilt * n[k] / nl;
+            d = v3((float)dd[0], (float)dd[1], (float)dd[2]);
+            /* Start a little way in from v0 and above the plane by what the tilt takes
+             * back over a third of the way across. */
+            double h = side * tilt * inl * rng_range(&g, 0.2f, 0.6f);
+            o = v3((float)(v3_axis(t.v0, 0) + start * in[0] + h * n[0] / nl),
+                   (float)(v3_axis(t.v0, 1) + start * in[1] + h * n[1] / nl),
+                   (float)(v3_axis(t.v0, 2) + start * in[2] + h * n[2] / nl));
+        }
+        mt_reference ref = mt_double_reference(o, d, &t);
+        if (!ref.certain) continue;
+        /* What float alone decides: every sign as computed, no bound. */
+        {
+            vec3 e1 = v3_sub(t.v1, t.v0), e2 = v3_sub(t.v2, t.v0), p = v3_cross(d, e2), s = v3_sub(o, t.v0);
+            vec3 q = v3_cross(s, e1);
+            float det = v3_dot(e1, p), sg = det < 0 ? -1.0f : 1.0f, us = sg * v3_dot(s, p), vs = sg * v3_dot(d, q);
+            int inside = us >= 0 && vs >= 0 && us + vs <= sg * det && sg * v3_dot(e2, q) > 0;
+            float_wrong[family] += inside != ref.hit;
+        }
+        hit h;
+        int got = shoot(TRI_MOLLER, o, d, &t, &h);
+        rays[family]++;
+        hits[family] += ref.hit;
+        if (got != ref.hit && disagree[0] + disagree[1] < 5)
+            fprintf(stderr, "moller %s double: o (%a, %a, %a) d (%a, %a, %a) tri (%a, %a, %a) (%a, %a, %a) (%a, %a, %a)\n",
+                    got ? "hits where" : "misses where", o.x, o.y, o.z, d.x, d.y, d.z, t.v0.x, t.v0.y, t.v0.z,
+                    t.v1.x, t.v1.y, t.v1.z, t.v2.x, t.v2.y, t.v2.z);
+        disagree[family] += got != ref.hit;
+    }
+    printf("moller within its bounds: near edges %d rays (%d hits), float alone wrong on %d; nearly parallel %d "
+           "rays (%d hits), float alone wrong on %d\n", rays[0], hits[0], float_wrong[0], rays[1], hits[1], float_wrong[1]);
+    ck_assert_int_ge(rays[0], 20000);
+    ck_assert_int_ge(rays[1], 20000);
+    ck_assert_int_ge(hits[1], 1000);
+    ck_assert_int_ge(float_wrong[0], 1000);        /* the rays reach where the bounds matter */
+    ck_assert_int_ge(float_wrong[1], 100);
+    ck_assert_msg(disagree[0] == 0 && disagree[1] == 0, "moller differs from double on %d rays near edges and %d nearly parallel",
+                  disagree[0], disagree[1]);
+}
+END_TEST
+
 /* --- watertightness --------------------------------------------------------------- */
 
 typedef struct { int rays, wt_miss, mt_miss; } leaks;
@@ -1125,6 +1273,7 @@ TCase *tcase_intersect(void)
     tcase_add_loop_test(tc, test_tri_scale, 0, 2);
     tcase_add_loop_test(tc, test_tri_near_edge, 0, 2);
     tcase_add_loop_test(tc, test_tri_needles_and_slivers, 0, 2);
+    tcase_add_test(tc, test_moller_defers_within_bound);
     tcase_add_loop_test(tc, test_watertight_grid, 0, 2);
     tcase_add_test(tc, test_watertight_exact_zero);
     tcase_add_test(tc, test_watertight_grazing_vertex);
