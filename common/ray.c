@@ -166,8 +166,8 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
  * overflow above 1e12 (measured: misses from 1e-17 down and from 1e15 up). Where
  * det is outside [MT_DET_MIN, FLT_MAX] the test runs in double (moller_double);
  * from MT_DET_MIN up, the numerators' final rounding near 0 (at worst 2^-149) is
- * 2^-49 of det or less. (On slivers p or q may still be subnormal while det is not:
- * Moller-Trumbore is not made exact there.) */
+ * 2^-49 of det or less. On slivers p or q may still be subnormal while det is not;
+ * the bounds' absolute part (MT_TINY) covers their rounding there. */
 #define MT_DET_MIN 0x1p-100f
 /* The relative error bound of Moller-Trumbore's float decisions: about 7 roundings
  * of 2^-24 (see tri_intersect_moller), with a factor of 2 to spare. */
@@ -175,9 +175,11 @@ static int finish_hit(const ray *r, const tri *tr, uint32_t prim, hit *h, float 
 /* The absolute part of those bounds, for values in the subnormals (see below): the
  * smallest normal float, where a few roundings of 2^-150 would do, because a
  * subnormal product in every test made Moller-Trumbore 20-27% slower (measured).
- * It sends to double only barycentrics below 2^-126 times 1 + |s| or 1 + |d|
- * (summed over the axes): the answers on primary rays of the bunny, elephant and 1M
- * random triangles and random rays of the dragon stayed the same by hash. */
+ * It sends to double only barycentrics below 2^-126 times 1 + |s| or 1 + |d|, and
+ * dets below 2^-126 times 1 + |e1| (summed over the axes): the answers on primary
+ * rays of the bunny, elephant and 1M random triangles and random rays of the bunny
+ * and the dragon stayed the same by hash. (Without the 1 +, 2^-126 |e1| is itself
+ * subnormal for edges below 1, and the bunny's primary rays ran 29% slower.) */
 #define MT_TINY 0x1p-126f
 
 /* Moller-Trumbore in double: the rare path for extreme scales. */
@@ -223,14 +225,16 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
      * double precision decides, for a refusal as for a hit; so does a det within its
      * bound, whose sign decides the others'. A rounding into the subnormals is up to
      * 2^-150 whatever the sums of magnitudes: MT_TINY, more than a few such
-     * roundings carried through |s| or |d|, is added to the bounds of us and vs (a
-     * review's triangles 1e-19 across, hit by a direction of 2^60, were refused well
-     * inside before). The bound of us costs a few products on every test; the others
-     * are formed only for a ray that passed the first edge. */
+     * roundings carried through |s|, |d| or |e1|, is added to the bounds of us, vs
+     * and det (a review's triangles 1e-19 across, hit by a direction of 2^60, were
+     * refused well inside before; another's, with p subnormal on two axes and an
+     * edge of 2^113, got det wrong by more than its relative bound). The bounds of
+     * us and det cost a few products on every test; the others are formed only for
+     * a ray that passed the first edge. */
     vec3 ad = v3_abs(r->d), ae1 = v3_abs(e1), ae2 = v3_abs(e2), as = v3_abs(s);
     vec3 pa = v3(ad.y * ae2.z + ad.z * ae2.y, ad.z * ae2.x + ad.x * ae2.z, ad.x * ae2.y + ad.y * ae2.x);
     float eu = MT_ERR * v3_dot(as, pa) + MT_TINY * (1.0f + as.x + as.y + as.z);
-    float edet = MT_ERR * v3_dot(ae1, pa);
+    float edet = MT_ERR * v3_dot(ae1, pa) + MT_TINY * (1.0f + ae1.x + ae1.y + ae1.z);
     /* An origin far from a large triangle overflows s x p or s x e1 although det
      * does not (in s . p or in q = s x e1): inf or NaN decides nothing, so those go
      * to double too. A refusal stands only beyond the error bound. */
@@ -245,9 +249,8 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
         return isfinite(vs) && adet > edet && (vs < 0.0f ? vs < -ev : us + vs - adet > ew)
                    ? 0 : moller_double(r, tr, prim, h);
     /* The ray passed all three edges in float; an acceptance, too, stands only
-     * beyond the bounds. det's sign needs no bound of its own here: the three
-     * barycentrics' numerators sum to det, so when each is positive beyond its
-     * bound, det is too (test_moller_defers_within_bound checks the others). */
+     * beyond the bounds. det needs no test of its own here: with us and vs at
+     * least 0, adet >= adet - us - vs > ew >= edet. */
     if (!(us > eu && vs > ev && adet - us - vs > ew)) return moller_double(r, tr, prim, h);
     /* No test of t's sign here: in float it cancels away on slivers and on origins
      * near the plane, and over- or underflows with the cube of the size (each of

@@ -398,9 +398,9 @@ END_TEST
  * Moller-Trumbore in double on the same float inputs, whose every difference and
  * product of floats is exact or rounds once; a ray on which one of its four signs
  * (det, u, v, 1 - u - v) or t's is within 2^-40 of that value's sum of magnitudes
- * is left out. brute_judge cannot see these rays: they are within its grazing
- * band. The measured counts are printed: how many rays float alone got wrong,
- * which the bounds must send to double. */
+ * is left out. Most of these rays lie within brute_judge's grazing band, where it
+ * accepts either answer. The counts are printed: how many rays float alone got
+ * wrong, which the bounds must send to double. */
 typedef struct { int hit, certain; } mt_reference;
 
 static mt_reference mt_double_reference(vec3 o, vec3 dv, const tri *t)
@@ -483,7 +483,8 @@ START_TEST(test_moller_defers_within_bound)
             o = v3((float)(x[0] - dist * d.x), (float)(x[1] - dist * d.y), (float)(x[2] - dist * d.z));
         } else {
             /* An origin near v0 and near the plane, and a direction in the plane but
-             * for a tilt of 2^-30 to 2^-16 radians: det is then within its bound. The
+             * for a tilt of 2^-30 to 2^-16 radians: det is then mostly within its
+             * bound (about three rays in four, for seed 31). The
              * float roundings of o and d move where the ray crosses the plane, so some
              * of these rays hit and some miss, in float and in double alike. */
             double in[3], w = rng_range(&g, 0.1f, 0.8f);
@@ -525,6 +526,24 @@ START_TEST(test_moller_defers_within_bound)
                     got ? "hits where" : "misses where", o.x, o.y, o.z, d.x, d.y, d.z, t.v0.x, t.v0.y, t.v0.z,
                     t.v1.x, t.v1.y, t.v1.z, t.v2.x, t.v2.y, t.v2.z);
         disagree[family] += got != ref.hit;
+    }
+    /* A review's two cases (helper-44): p = d x e2 is subnormal on two axes and e1
+     * is 2^113 or 2^116 long, so det's rounding was beyond its relative bound, and
+     * float refused a hit (u 0.9968, v 4.5e-9) and accepted a miss (w -2.1e-5). */
+    {
+        static const struct { vec3 o, d, v1, v2; int hit; } cases[2] = {
+            { { 0x1.365846p-29f, 0x1.03df68p+14f, 0x1.bcc3c2p-29f }, { 0x1.b4p-142f, 1.0f, 0x1.dcp-142f },
+              { 0, 0x1p+113f, 0 }, { 0x1.365846p+0f, 0x1.b9d628p-1f, 0x1.7ef488p+0f }, 1 },
+            { { 0x1.2a78ccp-32f, 0x1.e3297p+26f, -0x1.133d0ep-27f }, { 0x1.458p-139f, 1.0f, 0x1.478p-139f },
+              { 0, 0x1p+116f, 0 }, { 0x1.2a78ccp-1f, 0x1.11711cp-1f, 0x1.1c0602p-1f }, 0 } };
+        for (int i = 0; i < 2; i++) {
+            tri t = mk_tri(v3(0, 0, 0), cases[i].v1, cases[i].v2);
+            mt_reference ref = mt_double_reference(cases[i].o, cases[i].d, &t);
+            ck_assert_msg(ref.certain && ref.hit == cases[i].hit, "case %d: the reference itself is in doubt", i);
+            hit h;
+            ck_assert_msg(shoot(TRI_MOLLER, cases[i].o, cases[i].d, &t, &h) == cases[i].hit,
+                          "moller: subnormal p, case %d: %s", i, cases[i].hit ? "hit refused" : "miss accepted");
+        }
     }
     printf("moller within its bounds: near edges %d rays (%d hits), float alone wrong on %d; nearly parallel %d "
            "rays (%d hits), float alone wrong on %d\n", rays[0], hits[0], float_wrong[0], rays[1], hits[1], float_wrong[1]);
