@@ -19,6 +19,12 @@ endif
 CFLAGS  ?= -O2
 LDFLAGS ?=
 WARN    := -std=c99 -Wall -Wextra -Wpedantic
+# Every float operation rounds as written: the error bounds and exact-zero tests of
+# common/ray.c rely on it. gcc in ISO C mode never fuses a multiply and an add into
+# an FMA, but clang does by default where the target has FMA: built with clang
+# -march=haswell, the watertight test leaked (test_watertight_grid: 40 and 72 rays
+# through the grid's shared edges). Set here, not in CFLAGS, so CFLAGS=... keeps it.
+FPFLAGS := -ffp-contract=off
 ifdef WERROR
 WARN    += -Werror
 endif
@@ -88,11 +94,11 @@ $(BUILD)/config.mk: .ci/deps .ci/embree-flags
 
 $(BUILD)/%.o: %.c $(BUILD)/config.mk
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(WARN) $(CFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(WARN) $(FPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
 
 $(BUILD)/tests/%.o: tests/%.c $(BUILD)/config.mk
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CHECK_CFLAGS) $(WARN) $(CFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CHECK_CFLAGS) $(WARN) $(FPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
 
 # Objects that only pattern rules name (the benches', the test suites') are
 # intermediate to make, which deleted them after a fresh build and compiled them
@@ -108,7 +114,7 @@ $(BUILD)/bench_%: $$(call ideas_upto,%) $(BUILD)/lessons/%/bench.o $(COMMON_OBJ)
 
 $(BUILD)/lessons/%/bench.o: lessons/%/bench.c $(BUILD)/config.mk
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(EMBREE_CFLAGS) $(WARN) $(CFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(EMBREE_CFLAGS) $(WARN) $(FPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
 
 $(BUILD)/test_common: $$(call test_objs,common) $(COMMON_OBJ)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(CHECK_LIBS) $(LDLIBS) -o $@
@@ -144,7 +150,7 @@ benches: $(BENCH_BINS)
 # The benches as a machine without Embree compiles them (make benches used Embree
 # where it is installed): a syntax check with the build's flags, for CI's -Werror.
 benches-without-embree: $(BUILD)/config.mk
-	@for b in lessons/*/bench.c; do $(CC) -fsyntax-only $(CPPFLAGS) $(WARN) $(CFLAGS) $$b || exit 1; done
+	@for b in lessons/*/bench.c; do $(CC) -fsyntax-only $(CPPFLAGS) $(WARN) $(FPFLAGS) $(CFLAGS) $$b || exit 1; done
 
 # make bench: the peers came first (above); then build and run every bench.
 bench: $(BENCH_BINS)
