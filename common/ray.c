@@ -227,8 +227,8 @@ int tri_intersect_moller(const ray *r, const tri *tr, uint32_t prim, hit *h)
      * 2^-150 whatever the sums of magnitudes: MT_TINY, more than a few such
      * roundings carried through |s|, |d| or |e1|, is added to the bounds of us, vs
      * and det (a review's triangles 1e-19 across, hit by a direction of 2^60, were
-     * refused well inside before; another's, with p subnormal on two axes and an
-     * edge of 2^113, got det wrong by more than its relative bound). The bounds of
+     * refused well inside before; another's, with p subnormal on the axis of an
+     * edge 2^113 long, got det wrong by more than its relative bound). The bounds of
      * us and det cost a few products on every test; the others are formed only for
      * a ray that passed the first edge. */
     vec3 ad = v3_abs(r->d), ae1 = v3_abs(e1), ae2 = v3_abs(e2), as = v3_abs(s);

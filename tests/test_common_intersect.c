@@ -500,8 +500,8 @@ START_TEST(test_moller_defers_within_bound)
             double dd[3];
             for (int k = 0; k < 3; k++) dd[k] = in[k] / inl - side * tilt * n[k] / nl;
             d = v3((float)dd[0], (float)dd[1], (float)dd[2]);
-            /* Start a little way in from v0 and above the plane by what the tilt takes
-             * back over a third of the way across. */
+            /* Start a little way in from v0, as far off the plane as the tilt takes
+             * back over 0.2 to 0.6 of `in`. */
             double h = side * tilt * inl * rng_range(&g, 0.2f, 0.6f);
             o = v3((float)(v3_axis(t.v0, 0) + start * in[0] + h * n[0] / nl),
                    (float)(v3_axis(t.v0, 1) + start * in[1] + h * n[1] / nl),
@@ -527,8 +527,8 @@ START_TEST(test_moller_defers_within_bound)
                     t.v1.x, t.v1.y, t.v1.z, t.v2.x, t.v2.y, t.v2.z);
         disagree[family] += got != ref.hit;
     }
-    /* A review's two cases (helper-44): p = d x e2 is subnormal on two axes and e1
-     * is 2^113 or 2^116 long, so det's rounding was beyond its relative bound, and
+    /* A review's two cases (helper-44): p = d x e2 is subnormal on the axis of e1,
+     * which is 2^113 or 2^116 long, so det's rounding was beyond its relative bound, and
      * float refused a hit (u 0.9968, v 4.5e-9) and accepted a miss (w -2.1e-5). */
     {
         static const struct { vec3 o, d, v1, v2; int hit; } cases[2] = {
