@@ -21,7 +21,7 @@ fuzz-deps:
 
 build/fuzz/fuzz_%: tests/fuzz/fuzz_loader.c $(FUZZ_SRC) $(wildcard common/*.h) | fuzz-deps
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) $(WARN) -I. -D_POSIX_C_SOURCE=200809L -DFUZZ_FORMAT=$(call fuzz_id,$*) \
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(WARN) $(FPFLAGS) -I. -D_POSIX_C_SOURCE=200809L -DFUZZ_FORMAT=$(call fuzz_id,$*) \
 	    tests/fuzz/fuzz_loader.c $(FUZZ_SRC) -lm -o $@
 
 fuzz: $(FUZZ_FORMATS:%=build/fuzz/fuzz_%)
