@@ -678,7 +678,9 @@ int main(int argc, char **argv)
         }
         all[si].ok = 1;
         double sah = bvh_sah_cost(&all[si].tree, SAH_DEFAULT);
-        double per_tri = (double)build_binned_peak_bytes(m->count, 1) / m->count;
+        /* An empty mesh has no bytes per triangle and no SAH ratio: "-". */
+        char per_tri[16] = "-";
+        if (m->count > 0) snprintf(per_tri, sizeof per_tri, "%.1f", (double)build_binned_peak_bytes(m->count, 1) / m->count);
         double ours_mtri = m->count / (t.one.wall * 1e3);
         char tag[TAG_WIDTH + 1];
         scene_tag(scenes[si], tag, sizeof tag);
@@ -686,13 +688,15 @@ int main(int argc, char **argv)
         fault_pair(faults, sizeof faults, t.one.faults, t.theirs.faults);
 #ifdef HAVE_EMBREE
         double esah = embree_sah(dev, m);
-        printf("%-*s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8.3f %8.2f %7.2f %5s %5.1f %11s\n", TAG_WIDTH, tag,
+        char sah_ratio[16] = "-";
+        if (esah > 0.0) snprintf(sah_ratio, sizeof sah_ratio, "%.3f", sah / esah);
+        printf("%-*s %8u %8.2f %7.2f %8.2f %7.2f %8.2f %8.2f %8.3f %8.3f %8s %8.2f %7.2f %5s %5s %11s\n", TAG_WIDTH, tag,
                m->count, t.one.wall, ours_mtri, t.theirs.wall, m->count / (t.theirs.wall * 1e3), t.ratio_wall,
-               t.ratio_cpu, sah, esah, sah / esah, t.two.wall, t.speedup, "yes", per_tri, faults);
+               t.ratio_cpu, sah, esah, sah_ratio, t.two.wall, t.speedup, "yes", per_tri, faults);
         report_target_add(&build_speed, tag, t.ratio_wall, t.ratio_wall <= 1.0);
-        report_target_add(&build_sah, tag, sah / esah, sah / esah <= 1.02);
+        if (esah > 0.0) report_target_add(&build_sah, tag, sah / esah, sah / esah <= 1.02);
 #else
-        printf("%-*s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5.1f %11s\n", TAG_WIDTH, tag, m->count,
+        printf("%-*s %8u %8.2f %7.2f %8s %7s %8s %8s %8.3f %8s %8s %8.2f %7.2f %5s %5s %11s\n", TAG_WIDTH, tag, m->count,
                t.one.wall, ours_mtri, "-", "-", "-", "-", sah, "-", "-", t.two.wall, t.speedup, "yes", per_tri, faults);
 #endif
         fflush(stdout);
@@ -785,11 +789,18 @@ int main(int argc, char **argv)
      * read 1.01 and 1.08 in two whole runs of 2026-12-23 with the same code, and 0.91,
      * 0.91 and 0.83 in three after the partition's change of 2026-12-24. */
     printf("\nthe issue's targets, in this run (scenes that meet each, of the scenes measured):\n");
-    const char *no_peer = "(no Embree to compare with)";
-    report_target_print(&build_speed, no_peer, stdout);
-    report_target_print(&build_sah, no_peer, stdout);
-    report_target_print(&primary_speed, no_peer, stdout);
-    report_target_print(&random_speed, no_peer, stdout);
+    /* A target no scene was measured for says why: no scene loaded, no Embree, or
+     * (the SAH ratio) only empty meshes, which have none. */
+    int measured = 0;
+    for (int si = 0; si < NSCENES; si++) measured += all[si].ok;
+    const char *none = measured ? "(no Embree to compare with)" : "(no scene measured)", *no_sah = none;
+#ifdef HAVE_EMBREE
+    if (measured) no_sah = "(only empty meshes: no SAH to compare)";
+#endif
+    report_target_print(&build_speed, none, stdout);
+    report_target_print(&build_sah, no_sah, stdout);
+    report_target_print(&primary_speed, none, stdout);
+    report_target_print(&random_speed, none, stdout);
     printf("  %-62s %2zu\n", "wrong answers of ours (wt; must be 0)", wrong_wt);
     if (wrong_wt > 0) fail = 1;
     for (int si = 0; si < NSCENES; si++)
