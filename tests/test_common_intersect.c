@@ -454,24 +454,20 @@ START_TEST(test_moller_defers_within_bound)
         if (family == 1) t = mk_tri(v3(0, 0, 0), v3_sub(t.v1, t.v0), v3_sub(t.v2, t.v0));
         if (zero_area(&t)) continue;
         const vec3 *v[3] = { &t.v0, &t.v1, &t.v2 };
-        double n[3], e[3], f[3], x[3];
-        {
-            double e1[3], e2[3];
-            d3_sub(e1, t.v1, t.v0);
-            d3_sub(e2, t.v2, t.v0);
-            d3_cross(n, e1, e2);
-        }
+        double e1[3], e2[3], n[3];
+        d3_sub(e1, t.v1, t.v0);
+        d3_sub(e2, t.v2, t.v0);
+        d3_cross(n, e1, e2);
         double nl = sqrt(d3_dot(n, n));
         vec3 d, o;
         if (family == 0) {
             /* A point inside one of the three edges by 2^-12 to 4 float units, and a
              * direction at least 0.2 (in cosine) off the plane. */
             int i0 = (int)(rng_u32(&g) % 3);
-            double in[3];
+            double in[3], e[3], x[3];
             for (int k = 0; k < 3; k++) {
                 x[k] = v3_axis(*v[i0], k);
                 e[k] = (double)v3_axis(*v[(i0 + 1) % 3], k) - x[k];
-                f[k] = (double)v3_axis(*v[(i0 + 2) % 3], k) - x[k];
             }
             d3_cross(in, n, e);
             double inl = sqrt(d3_dot(in, in)), unit = ldexp(fmax(fabs((double)off), (double)size), -24);
@@ -490,11 +486,7 @@ START_TEST(test_moller_defers_within_bound)
             double in[3], w = rng_range(&g, 0.1f, 0.8f);
             if (rng_u32(&g) % 2)        /* along the edge v0 v2 (u near 0): s . p's sign is in doubt too */
                 w = exp(rng_range(&g, (float)log(1e-9), (float)log(1e-4)));
-            for (int k = 0; k < 3; k++) {
-                e[k] = (double)v3_axis(t.v1, k) - v3_axis(t.v0, k);
-                f[k] = (double)v3_axis(t.v2, k) - v3_axis(t.v0, k);
-                in[k] = w * e[k] + (1.0 - w) * f[k];          /* towards the far edge */
-            }
+            for (int k = 0; k < 3; k++) in[k] = w * e1[k] + (1.0 - w) * e2[k];   /* towards the far edge */
             double inl = sqrt(d3_dot(in, in)), tilt = ldexp(1.0, -30 + (int)(rng_u32(&g) % 15));
             double side = rng_u32(&g) & 1 ? 1.0 : -1.0, start = exp(rng_range(&g, (float)log(1e-4), (float)log(0.05)));
             double dd[3];
