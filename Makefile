@@ -129,7 +129,8 @@ test: $(SELECTED_TESTS)
 	@fail=0; for t in $(SELECTED_TESTS); do \
 	    echo "== $$t"; CK_VERBOSITY=$${CK_VERBOSITY:-verbose} ./$$t || fail=1; \
 	done; \
-	if [ -z "$(LESSON)" ]; then echo "== tests/test_ci_scripts.sh"; sh tests/test_ci_scripts.sh || fail=1; fi; \
+	if [ -z "$(LESSON)" ]; then echo "== tests/test_ci_scripts.sh"; sh tests/test_ci_scripts.sh || fail=1; \
+	    echo "== tests/test_build_guards.sh"; CC="$(CC)" sh tests/test_build_guards.sh || fail=1; fi; \
 	exit $$fail
 
 # The stiff cases (issue 6, tests/stiff*.c) run every lesson's builders, so they

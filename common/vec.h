@@ -6,6 +6,18 @@
 #include <float.h>
 #include <math.h>
 
+/* The error bounds of the box and triangle tests (ray.c) count one float rounding
+ * per operation, and the slab test relies on NaN and infinity behaving as IEEE 754
+ * says. Arithmetic carried in a wider format (x87, FLT_EVAL_METHOD 2) rounds twice
+ * and leaks rays; -ffast-math drops NaNs and reorders sums. Refuse to build on
+ * either rather than trace wrong pictures without a word. */
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "float arithmetic must round to float at every operation (FLT_EVAL_METHOD 0): on 32-bit x86 add -msse2 -mfpmath=sse to CFLAGS"
+#endif
+#ifdef __FAST_MATH__
+#error "-ffast-math breaks the NaN handling and the error bounds of the ray tests: build without it"
+#endif
+
 typedef struct { float x, y, z; } vec3;
 
 static inline vec3 v3(float x, float y, float z) { vec3 r = { x, y, z }; return r; }

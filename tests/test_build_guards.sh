@@ -1,0 +1,47 @@
+#!/bin/sh
+# The build refuses floating-point modes under which the ray tests' error bounds do
+# not hold (common/vec.h): -ffast-math, and float arithmetic carried in a wider
+# format (x87, FLT_EVAL_METHOD 2). Each case compiles a file that includes vec.h with
+# the compiler of the build ($CC) and checks that it is accepted or refused, and why.
+# Run by `make test`; exits 1 on a failure.
+set -u
+root=$(cd "$(dirname "$0")/.." && pwd)
+cc=${CC:-cc}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+cases=0
+printf '#include "common/vec.h"\nint main(void) { return v3(1.0f, 2.0f, 3.0f).y > 0.0f ? 0 : 1; }\n' > "$tmp/use.c"
+
+# compile FLAGS...: compiles use.c; its messages are in $tmp/err.
+compile() { "$cc" -std=c99 -I"$root" "$@" -c "$tmp/use.c" -o "$tmp/use.o" 2> "$tmp/err"; }
+
+accepted() { # NAME FLAGS...
+    name=$1; shift
+    cases=$((cases + 1))
+    if ! compile "$@"; then
+        echo "FAIL $name: refused:"; cat "$tmp/err"; failures=$((failures + 1))
+    fi
+}
+refused() { # NAME MESSAGE FLAGS...
+    name=$1; message=$2; shift 2
+    cases=$((cases + 1))
+    if compile "$@"; then
+        echo "FAIL $name: accepted"; failures=$((failures + 1))
+    elif ! grep -qF -- "$message" "$tmp/err"; then
+        echo "FAIL $name: refused without '$message':"; cat "$tmp/err"; failures=$((failures + 1))
+    fi
+}
+
+accepted "the build's own flags" -O2 -ffp-contract=off
+refused "-ffast-math" "-ffast-math breaks the NaN handling" -O2 -ffast-math
+# Only x86 compilers know -mfpmath; elsewhere these cases cannot be asked.
+if "$cc" -mfpmath=387 -x c -c /dev/null -o "$tmp/probe.o" 2>/dev/null; then
+    refused "x87 arithmetic" "FLT_EVAL_METHOD 0" -O2 -mfpmath=387
+    accepted "SSE arithmetic, as the message advises" -O2 -msse2 -mfpmath=sse
+else
+    echo "test_build_guards: $cc does not take -mfpmath=387 here: the x87 cases are skipped"
+fi
+
+echo "test_build_guards: $cases checks, $failures failures"
+[ "$failures" -eq 0 ]
