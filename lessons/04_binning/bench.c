@@ -86,7 +86,7 @@ static const binned_options timed_build = BINNED_OPTIONS_DEFAULT;
  * on bunny, armadillo, elephant and dragon, 0% to +2.5% on the cow, elk, pig, homer
  * and lion, +11% on 1M random triangles (0.264-0.274 against 0.241-0.246 Mrays/s);
  * primary rays 0% to +5% on the four, -3% to +2% on the five small ones, the same
- * on 1M random triangles. C_trav 1.5, 2.5 and 3 were no better (README, Benchmarks). */
+ * on 1M random triangles. C_trav 1.5, 2.5 and 3 were no better (docs/measurements.md). */
 static const binned_options traced_build = { { 2.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
 /* The first column of the tables: scene_tag's short name, cut to 16 characters
@@ -203,7 +203,7 @@ typedef struct { vec3 o, d; } ray_in;
  * of the image, on the 1M random triangles: ours 1.56 against 1.30 Mrays/s and
  * Embree's 3.24 against 2.96, so 0.48x instead of 0.44x (2 runs each); on the four
  * real meshes ours moved by -3% to +4%, Embree's by +0.3% to +2%, and no ratio by
- * more than 0.03 (README, eleventh session). */
+ * more than 0.03 (docs/measurements.md, eleventh session). */
 #define TILE 8
 static ray_in *primary_rays(const mesh *m, int w, int h)
 {
