@@ -124,13 +124,17 @@ $(BUILD)/test_%: $$(call test_objs,%) $$(call ideas_upto,%) $(COMMON_OBJ)
 
 # make test [LESSON=NN]: run the suites; CK_VERBOSITY=verbose prints every test.
 SELECTED_TESTS := $(if $(LESSON),$(filter $(BUILD)/test_$(LESSON)%,$(TEST_BINS)),$(TEST_BINS))
-test: $(SELECTED_TESTS)
+# tests/test_bench_04.sh runs lesson 04's bench on tiny scenes (what it prints, never
+# how fast): not for one lesson, and not under the sanitizers, since the bench links Embree.
+BENCH_CHECKED := $(if $(LESSON)$(SANITIZE),,$(BUILD)/bench_04_binning)
+test: $(SELECTED_TESTS) $(BENCH_CHECKED)
 	@test -n "$(SELECTED_TESTS)" || { echo "no test suite matches LESSON=$(LESSON)"; exit 2; }
 	@fail=0; for t in $(SELECTED_TESTS); do \
 	    echo "== $$t"; CK_VERBOSITY=$${CK_VERBOSITY:-verbose} ./$$t || fail=1; \
 	done; \
 	if [ -z "$(LESSON)" ]; then echo "== tests/test_ci_scripts.sh"; sh tests/test_ci_scripts.sh || fail=1; \
 	    echo "== tests/test_build_guards.sh"; CC="$(CC)" sh tests/test_build_guards.sh || fail=1; fi; \
+	if [ -n "$(BENCH_CHECKED)" ]; then echo "== tests/test_bench_04.sh"; sh tests/test_bench_04.sh $(BENCH_CHECKED) || fail=1; fi; \
 	exit $$fail
 
 # The stiff cases (issue 6, tests/stiff*.c) run every lesson's builders, so they
