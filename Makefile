@@ -15,7 +15,7 @@ CC      ?= gcc
 ifeq ($(origin CC),default)
 CC      := gcc
 endif
-# -O2, not -O3: gcc 12's -O3 made lesson 04's build 52-62% slower (docs/measurements.md).
+# -O2, not -O3: gcc 12's -O3 made lesson 04's build 52-62% slower (docs/measurements.md, sixth session).
 CFLAGS  ?= -O2
 LDFLAGS ?=
 WARN    := -std=c99 -Wall -Wextra -Wpedantic

@@ -445,7 +445,8 @@ TRAVERSE_INLINE int traverse(const bvh *b, const mesh *m, const ray *r, tri_test
                  * it, the same rounding included: the slab test is monotone in the
                  * planes). The two pair tests do not wait on each other, and the
                  * branches that pick the next node come once for two levels: the
-                 * step's time goes to predicting them (docs/measurements.md). The same
+                 * step's time goes to predicting them (docs/measurements.md, the
+                 * fifth and eleventh sessions). The same
                  * answers bit for bit (7.08M rays, a throwaway differential program
                  * over every builder and scene kind). A throwaway loop, two sets of 2
                  * alternating pairs: random rays +10% to +21% on the four real

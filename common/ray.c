@@ -316,8 +316,8 @@ static int watertight_rare(const ray *r, const tri *tr, uint32_t prim, hit *h, d
 
 /* Component k of a vector, at the byte offset k * sizeof(float) (vec3 has no padding):
  * a plain load, where v3_axis is a chain of selects and the arrays this test once
- * built on the stack cost a store and a reload each (2-3% of traversal's speed on
- * the dragon, docs/measurements.md). */
+ * built on the stack cost a store and a reload each (2-4% of traversal's speed on
+ * the bunny and the dragon, docs/measurements.md, seventh session). */
 #define AXIS_AT(v, off) (*(const float *)((const char *)&(v) + (off)))
 typedef char vec3_is_three_floats[sizeof(vec3) == 3 * sizeof(float) ? 1 : -1];
 

@@ -10,8 +10,9 @@
  * per operation, and the slab test relies on NaN and infinity behaving as IEEE 754
  * says. Arithmetic carried in a wider format (x87, FLT_EVAL_METHOD 2) rounds twice
  * and leaks rays; -ffast-math drops NaNs and reorders sums. Refuse to build on
- * either rather than trace wrong pictures without a word. */
-#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+ * either rather than trace wrong pictures without a word. (16, from half-precision
+ * extensions in GNU modes, evaluates float as float, as 0 does.) */
+#if !defined(FLT_EVAL_METHOD) || (FLT_EVAL_METHOD != 0 && FLT_EVAL_METHOD != 16)
 #error "float arithmetic must round to float at every operation (FLT_EVAL_METHOD 0): on 32-bit x86 add -msse2 -mfpmath=sse to CFLAGS"
 #endif
 #ifdef __FAST_MATH__

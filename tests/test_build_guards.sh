@@ -2,7 +2,8 @@
 # The build refuses floating-point modes under which the ray tests' error bounds do
 # not hold (common/vec.h): -ffast-math, and float arithmetic carried in a wider
 # format (x87, FLT_EVAL_METHOD 2). Each case compiles a file that includes vec.h with
-# the compiler of the build ($CC) and checks that it is accepted or refused, and why.
+# the compiler of the build ($CC, which may hold words such as "ccache gcc") and
+# checks that it is accepted or refused, and why.
 # Run by `make test`; exits 1 on a failure.
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,7 +15,7 @@ cases=0
 printf '#include "common/vec.h"\nint main(void) { return v3(1.0f, 2.0f, 3.0f).y > 0.0f ? 0 : 1; }\n' > "$tmp/use.c"
 
 # compile FLAGS...: compiles use.c; its messages are in $tmp/err.
-compile() { "$cc" -std=c99 -I"$root" "$@" -c "$tmp/use.c" -o "$tmp/use.o" 2> "$tmp/err"; }
+compile() { $cc -std=c99 -I"$root" "$@" -c "$tmp/use.c" -o "$tmp/use.o" 2> "$tmp/err"; }
 
 accepted() { # NAME FLAGS...
     name=$1; shift
@@ -35,8 +36,12 @@ refused() { # NAME MESSAGE FLAGS...
 
 accepted "the build's own flags" -O2 -ffp-contract=off
 refused "-ffast-math" "-ffast-math breaks the NaN handling" -O2 -ffast-math
+# A wider evaluation told to the compiler's own macro: gcc and clang alike, on any
+# processor (float.h defines FLT_EVAL_METHOD from it).
+refused "FLT_EVAL_METHOD 2, by its macro" "FLT_EVAL_METHOD 0" -O2 -U__FLT_EVAL_METHOD__ -D__FLT_EVAL_METHOD__=2
+accepted "FLT_EVAL_METHOD 16 (float evaluated as float)" -O2 -U__FLT_EVAL_METHOD__ -D__FLT_EVAL_METHOD__=16
 # Only x86 compilers know -mfpmath; elsewhere these cases cannot be asked.
-if "$cc" -mfpmath=387 -x c -c /dev/null -o "$tmp/probe.o" 2>/dev/null; then
+if $cc -mfpmath=387 -x c -c /dev/null -o "$tmp/probe.o" 2>/dev/null; then
     refused "x87 arithmetic" "FLT_EVAL_METHOD 0" -O2 -mfpmath=387
     accepted "SSE arithmetic, as the message advises" -O2 -msse2 -mfpmath=sse
 else

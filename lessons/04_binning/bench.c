@@ -86,7 +86,7 @@ static const binned_options timed_build = BINNED_OPTIONS_DEFAULT;
  * on bunny, armadillo, elephant and dragon, 0% to +2.5% on the cow, elk, pig, homer
  * and lion, +11% on 1M random triangles (0.264-0.274 against 0.241-0.246 Mrays/s);
  * primary rays 0% to +5% on the four, -3% to +2% on the five small ones, the same
- * on 1M random triangles. C_trav 1.5, 2.5 and 3 were no better (docs/measurements.md). */
+ * on 1M random triangles. C_trav 1.5, 2.5 and 3 were no better (docs/measurements.md, tenth session). */
 static const binned_options traced_build = { { 2.0f, 1.0f }, BINS_DEFAULT, 1, 0 };
 
 /* The first column of the tables: scene_tag's short name, cut to 16 characters

@@ -137,7 +137,7 @@ static inline int bin_index(bin_axis a, float c)
  * So this is the same answer without the clamp and the conversion; the partition
  * passes last + 1 as a float (exact: at most 255). gcc 12 compiled the clamp there
  * into a branch: with the comparison the elephant's build took 20.9 ms instead of
- * 23.0, the cow's 1.11 instead of 1.25 (the same trees; docs/measurements.md).
+ * 23.0, the cow's 1.11 instead of 1.25 (the same trees; docs/measurements.md, tenth session).
  * test_04_binning checks that the two forms agree on every plane: exactly on it and
  * one float below, past the top, on inf and on NaN. */
 static inline int bin_left_of(bin_axis a, float c, float last_plus_one)
