@@ -3,7 +3,8 @@
 # not hold (common/vec.h): -ffast-math, and float arithmetic carried in a wider
 # format (x87, FLT_EVAL_METHOD 2). Each case compiles a file that includes vec.h with
 # the compiler of the build ($CC, which may hold words such as "ccache gcc") and
-# checks that it is accepted or refused, and why.
+# checks that it is accepted or refused, and why. The Makefile's answer to x87 (SSE2
+# arithmetic asked for) is checked by the first case when $CC is such a compiler.
 # Run by `make test`; exits 1 on a failure.
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -34,7 +35,9 @@ refused() { # NAME MESSAGE FLAGS...
     fi
 }
 
-accepted "the build's own flags" -O2 -ffp-contract=off
+# FPFLAGS: the Makefile's (with -msse2 -mfpmath=sse added where $CC keeps floats in
+# x87 registers); -ffp-contract=off when run by hand.
+accepted "the build's own flags" -O2 ${FPFLAGS:--ffp-contract=off}
 refused "-ffast-math" "-ffast-math breaks the NaN handling" -O2 -ffast-math
 # A wider evaluation told to the compiler's own macro: gcc and clang alike, on any
 # processor (float.h defines FLT_EVAL_METHOD from it).
