@@ -286,10 +286,6 @@ END_TEST
 
 /* --- With a bin per centroid, the full sweep's answer ---------------------------- */
 
-/* n triangles whose centroids lie at distinct integers on every axis (three
- * random permutations of 0..n-1), of random small shapes: with K > n-1 bins, two
- * neighbouring centroids are a whole bin width apart or more, so every plane the
- * sweep tries, the bins try too. */
 /* The SAH cost of lesson 04's tree over m (k bins, adaptive or not) and of lesson
  * 02's full sweep, both terminated by lesson 03's rule. */
 static void binned_and_sweep_sah(const mesh *m, int k, int adaptive, double *binned, double *sweep)
@@ -306,6 +302,12 @@ static void binned_and_sweep_sah(const mesh *m, int k, int adaptive, double *bin
     bvh_free(&b);
 }
 
+/* n triangles whose centroids lie at distinct integers on every axis (three
+ * random permutations of 0..n-1), of random small shapes. With K >= n bins the bin
+ * width of a node is at most (n-1)/K < 1, so two neighbouring centroids are always
+ * in different bins and every plane the sweep tries, the bins try too. (K at least
+ * the number of centroids is not enough in general: two centroids closer than a bin
+ * width share a bin however many there are.) */
 static void make_grid_centroids(mesh *m, uint32_t n, uint64_t seed)
 {
     ck_assert_int_eq(mesh_alloc(m, n), 0);
@@ -337,30 +339,46 @@ START_TEST(test_enough_bins_equal_the_sweep)
 {
     static const uint32_t sizes[] = { 2, 3, 10, 60, 200 };
     for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++)
-        for (uint64_t seed = 1; seed <= 4; seed++) {
-            mesh m;
-            make_grid_centroids(&m, sizes[s], seed);
-            int k = BINS_MAX;                  /* > n - 1 for every size here */
-            /* The root's split: the same cost as lesson 02's. */
-            sah_split sweep = sah_best_split_root(&m, SAH_DEFAULT, 0);
-            uint32_t n = m.count, *idx = malloc(n * sizeof *idx);
-            prim_ref *refs = malloc(n * sizeof *refs);
-            box4 bounds, cb;
-            static bin_set bins;
-            bin_set_clear(&bins);
-            refs_make(&m, refs, idx, 0, n, &bounds, &cb);
-            binned_split got = binned_best_split(refs, n, half_area(&bounds), &cb, k, SAH_DEFAULT, &bins);
-            ck_assert_int_ge(got.s.axis, 0);
-            ck_assert_msg(fabs(got.s.cost - sweep.cost) <= 1e-6 * sweep.cost, "n=%u seed=%llu: binned %.9g, sweep %.9g",
-                          n, (unsigned long long)seed, got.s.cost, sweep.cost);
-            /* And the whole tree, both terminated by lesson 03's rule. */
-            double sa, sb;
-            binned_and_sweep_sah(&m, k, 0, &sa, &sb);
-            ck_assert_msg(fabs(sa - sb) <= 1e-6 * sb, "n=%u: tree SAH binned %.9g, sweep %.9g", n, sa, sb);
-            free(refs);
-            free(idx);
-            mesh_free(&m);
-        }
+        for (uint64_t seed = 1; seed <= 4; seed++)
+            for (int kk = 0; kk < 2; kk++) {
+                mesh m;
+                make_grid_centroids(&m, sizes[s], seed);
+                int k = kk == 0 ? (int)sizes[s] : BINS_MAX;   /* as many bins as centroids, then 256 */
+                /* The root's split: the same cost as lesson 02's. */
+                sah_split sweep = sah_best_split_root(&m, SAH_DEFAULT, 0);
+                uint32_t n = m.count, *idx = malloc(n * sizeof *idx);
+                prim_ref *refs = malloc(n * sizeof *refs);
+                box4 bounds, cb;
+                static bin_set bins;
+                bin_set_clear(&bins);
+                refs_make(&m, refs, idx, 0, n, &bounds, &cb);
+                binned_split got = binned_best_split(refs, n, half_area(&bounds), &cb, k, SAH_DEFAULT, &bins);
+                ck_assert_int_ge(got.s.axis, 0);
+                ck_assert_msg(fabs(got.s.cost - sweep.cost) <= 1e-6 * sweep.cost,
+                              "n=%u seed=%llu K=%d: binned %.9g, sweep %.9g", n, (unsigned long long)seed, k,
+                              got.s.cost, sweep.cost);
+                /* And the whole tree, both terminated by lesson 03's rule. */
+                double sa, sb;
+                binned_and_sweep_sah(&m, k, 0, &sa, &sb);
+                ck_assert_msg(fabs(sa - sb) <= 1e-6 * sb, "n=%u, K=%d: tree SAH binned %.9g, sweep %.9g", n, k, sa, sb);
+                free(refs);
+                free(idx);
+                mesh_free(&m);
+            }
+    /* Small built-in scenes, whose centroids are not on a lattice: at 256 bins their
+     * trees cost what the sweep's do too. Not a law (see make_grid_centroids), but
+     * what these scenes give, and a change to the bins that loses a plane shows. */
+    static const char *const small[] = { "random:10", "random:40", "random:100", "sphere:64", "torus:64",
+                                         "terrain:50", "coplanar:40" };
+    for (size_t q = 0; q < sizeof small / sizeof *small; q++) {
+        scene sc;
+        char err[256];
+        ck_assert_msg(scene_load(small[q], &sc, err, sizeof err) == 0, "%s", err);
+        double sa, sb;
+        binned_and_sweep_sah(&sc.mesh, BINS_MAX, 0, &sa, &sb);
+        ck_assert_msg(fabs(sa - sb) <= 1e-6 * sb, "%s: tree SAH binned %.9g, sweep %.9g", small[q], sa, sb);
+        scene_free(&sc);
+    }
 }
 END_TEST
 
@@ -447,28 +465,47 @@ START_TEST(test_made_scenes)
 }
 END_TEST
 
+/* n triangles in the plane z = 0 whose boxes are squares nested around the origin,
+ * of sizes 1..n in shuffled order (n not a multiple of 7919): one box centre for all. */
+static void make_nested_squares(mesh *m, uint32_t n)
+{
+    ck_assert_int_eq(mesh_alloc(m, n), 0);
+    for (uint32_t i = 0; i < n; i++) {
+        float s = 1.0f + (float)((i * 7919u) % n), up = i % 2 ? s : -s;
+        m->tris[i].v0 = v3(-s, -up, 0.0f);
+        m->tris[i].v1 = v3(s, -up, 0.0f);
+        m->tris[i].v2 = v3(0.0f, up, 0.0f);
+    }
+    mesh_update_centroids(m);
+}
+
 START_TEST(test_threads_same_tree)
 {
     /* Large enough for the pool to share tasks (the build uses threads from 8192
-     * triangles on), with several thread counts. */
-    static const char *const specs[] = { "random:60000:2", "terrain:40000:3", "torus:30000" };
+     * triangles on), with several thread counts; 4 and 256 bins too (256: the
+     * occupied bins' masks of several words), and nested squares, whose one
+     * centroid sends every node to the corner keys (binning.h). */
+    static const char *const specs[] = { "random:60000:2", "terrain:40000:3", "torus:30000", "nested squares" };
+    static const int ks_threaded[] = { 4, BINS_DEFAULT, BINS_MAX };
     for (size_t s = 0; s < sizeof specs / sizeof specs[0]; s++) {
         scene sc;
         char err[256];
-        ck_assert_msg(scene_load(specs[s], &sc, err, sizeof err) == 0, "%s", err);
-        for (int adaptive = 0; adaptive <= 1; adaptive++) {
+        if (s < 3) ck_assert_msg(scene_load(specs[s], &sc, err, sizeof err) == 0, "%s", err);
+        else make_nested_squares(&sc.mesh, 20000);
+        for (int q = 0; q < 6; q++) {
+            int k = ks_threaded[q / 2], adaptive = q % 2;
             bvh one;
-            binned_options o = { SAH_DEFAULT, BINS_DEFAULT, 1, adaptive };
+            binned_options o = { SAH_DEFAULT, k, 1, adaptive };
             ck_assert_int_eq(build_binned(&one, &sc.mesh, &o, err, sizeof err), 0);
-            for (int t = 2; t <= 4; t++) {
+            for (int t = 2; t <= (k == BINS_DEFAULT ? 4 : 2); t++) {
                 bvh many;
                 o.threads = t;
                 ck_assert_int_eq(build_binned(&many, &sc.mesh, &o, err, sizeof err), 0);
                 ck_assert_uint_eq(many.nodes_used, one.nodes_used);
                 ck_assert_msg(memcmp(many.nodes, one.nodes, one.nodes_used * sizeof *one.nodes) == 0,
-                              "%s: %d threads (adaptive %d), nodes differ", specs[s], t, adaptive);
+                              "%s: K=%d, %d threads (adaptive %d), nodes differ", specs[s], k, t, adaptive);
                 ck_assert_msg(memcmp(many.tri_idx, one.tri_idx, one.tri_count * sizeof *one.tri_idx) == 0,
-                              "%s: %d threads (adaptive %d), tri_idx differs", specs[s], t, adaptive);
+                              "%s: K=%d, %d threads (adaptive %d), tri_idx differs", specs[s], k, t, adaptive);
                 ck_assert_uint_eq(many.depth, one.depth);        /* from the threads' tasks */
                 bvh_free(&many);
             }
@@ -595,7 +632,9 @@ START_TEST(test_tiny_scales_bin_as_well_as_the_sweep)
         mesh_update_centroids(m);
         double sa, sb;
         binned_and_sweep_sah(m, BINS_DEFAULT, 1, &sa, &sb);
-        ck_assert_msg(sa <= 1.02 * sb, "scale %g: binned SAH %.6g, sweep %.6g", (double)scales[q], sa, sb);
+        /* +0.045% at every scale here (the README); 0.5% leaves room for a change
+         * of rounding, and none for a bin scale that fails at some scale. */
+        ck_assert_msg(sa <= 1.005 * sb, "scale %g: binned SAH %.6g, sweep %.6g", (double)scales[q], sa, sb);
         check_tree(m, "tiny sphere", BINS_DEFAULT, 1, 1);
         scene_free(&s);
     }
@@ -612,14 +651,7 @@ START_TEST(test_common_centroid_split_by_corners)
 {
     mesh m;
     uint32_t n = 2000;
-    ck_assert_int_eq(gen_random(&m, n, 1), 0);
-    for (uint32_t i = 0; i < n; i++) {
-        float s = 1.0f + (float)((i * 7919u) % n), up = i % 2 ? s : -s;    /* sizes shuffled */
-        m.tris[i].v0 = v3(-s, -up, 0.0f);
-        m.tris[i].v1 = v3(s, -up, 0.0f);
-        m.tris[i].v2 = v3(0.0f, up, 0.0f);
-    }
-    mesh_update_centroids(&m);
+    make_nested_squares(&m, n);
     double sa, sb;
     binned_and_sweep_sah(&m, BINS_DEFAULT, 1, &sa, &sb);
     /* One leaf would cost its n triangles (C_isect = 1). */

@@ -8,11 +8,14 @@
  * main.c measures how little, against K. Lesson 03's sah_split_worth_it ends the
  * recursion. The six steps of slide 31 are marked "Step n" below. A node whose
  * centroids are all one point has its boxes' lower corners binned instead.
- * What bins cannot do: separate triangles whose centroids share a bin. A sphere of
+ * What bins cannot do: separate triangles whose centroids are equal. A sphere of
  * 20,000 triangles moved to 1e7, where floats are 1 apart, snaps to three values
- * per axis, into slivers of zero area. The sweep peels those into leaves of their
- * own, of no cost; with 32 bins the SAH is 1106.8 against the sweep's 36.3. A ray
- * tests all 20,000 triangles in both trees (`build/04_binning FILE --bins 32`).
+ * per axis: 19,952 slivers of zero area, whose centroids take 26 points. No centroid
+ * plane parts equal centroids, however many bins (K = 4 to 256 all give SAH
+ * 1106.8); the sweep, which also cuts runs of equal centroids in index order, peels
+ * the slivers into leaves of their own, of no cost (SAH 36.3). A ray tests all
+ * 20,000 triangles in both trees. (Measured with a throwaway program: sphere:20000
+ * plus 1e7 on every axis, and 64 x 48 camera rays.)
  *
  * What makes it fast:
  * - the triangles' boxes and centroids are copied once into prim_refs, which are

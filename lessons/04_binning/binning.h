@@ -87,7 +87,12 @@ size_t build_binned_peak_bytes(uint32_t n, int threads);
  * get (88% of the random ranges of test_04_binning, which prints the figure).
  * Wald's remedy is a slightly smaller scale, K (1 - eps) /
  * (cmax - cmin); we take eps = 2^-20, far above float's rounding error (a few
- * 2^-24) and far below anything that moves a bin boundary noticeably.
+ * 2^-24), so every finite product stays below K. The clamp below, which inf needs
+ * anyway, would keep the index in range without it; eps stays as Wald's form, and
+ * the lesson's figures were measured with it. It has a price: every boundary moves
+ * by 2^-20 of a bin, so a centroid exactly on one (frequent where the extent is a
+ * power of two or a few ulps wide) goes to the bin below. Without eps, trees' SAH
+ * moved by at most 0.06% on 8 scenes (a reviewer's throwaway build, 2026-12-24).
  *
  * The scale is computed in double: in float, K / extent overflows to inf for
  * extents below about 1e-37 (subnormal centroids), and then 0 * inf is NaN. Even
