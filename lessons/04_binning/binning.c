@@ -244,11 +244,10 @@ int binned_split_task(binned_build *B, const binned_task *t, bin_set *bins, binn
     box4 key = t->cb;
     int corners = s.s.axis < 0 && refs_key_corners(refs, count, &key);
     if (corners) s = binned_best_split(refs, count, area, &key, k, B->p, bins);
+    if (!sah_split_worth_it(B->p, &s.s, count)) return 0;         /* lesson 03's rule */
     binned_task l, r;
-    int split = sah_split_worth_it(B->p, &s.s, count);         /* lesson 03's rule */
-    uint32_t left = split ? binned_partition(refs, B->b->tri_idx + first, count, &s, &l.cb, &r.cb) : 0;
+    uint32_t left = binned_partition(refs, B->b->tri_idx + first, count, &s, &l.cb, &r.cb);
     if (corners) l.cb = r.cb = t->cb;
-    if (!split) return 0;
     assert(left == s.s.left_count);
     /* With consistent bins neither side can be empty; never make an empty child. */
     if (left == 0 || left == count) return 0;
