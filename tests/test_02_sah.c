@@ -182,13 +182,24 @@ END_TEST
 START_TEST(test_identical_triangles_balance)
 {
     /* Every cut costs the same; the tie-break picks the middle, so the tree stays
-     * log2(N) deep instead of a chain. */
+     * log2(N) deep instead of a chain. Also for copies of a triangle whose area
+     * times a count rounds: before sah_split_cost gave such a node's cuts one exact
+     * cost, 100 of them made a tree 9 deep, not 7. */
     scene s; bvh b;
     load("identical:64", &s);
     build(&b, &s.mesh, &sweep);
     ck_assert_uint_eq(b.depth, 6);
     bvh_free(&b);
     scene_free(&s);
+    static const uint32_t counts[] = { 64, 100, 1000 }, depths[] = { 6, 7, 10 };
+    for (int q = 0; q < 3; q++) {
+        mesh m;
+        ck_assert_int_eq(copies_of_one_triangle(&m, counts[q]), 0);
+        build(&b, &m, &sweep);
+        ck_assert_msg(b.depth == depths[q], "%u copies: depth %u, not %u", counts[q], b.depth, depths[q]);
+        bvh_free(&b);
+        mesh_free(&m);
+    }
 }
 END_TEST
 

@@ -176,15 +176,24 @@ END_TEST
 
 START_TEST(test_identical_triangles_one_leaf)
 {
+    /* With C_trav = 0 a split of copies costs exactly the leaf's C_isect * N, which
+     * is no gain: still a leaf. The second mesh's area times a count rounds; before
+     * sah_split_cost gave such cuts one exact cost, C_trav = 0 split its 100 copies
+     * into 4 leaves of one box. */
     static const sah_params ps[] = { { 1.0f, 1.0f }, { 0.5f, 1.0f }, { 0.0f, 1.0f } };
     scene s; bvh b; char err[256];
     ck_assert_int_eq(scene_load("identical:100", &s, err, sizeof err), 0);
-    for (int k = 0; k < 3; k++) {
-        build(&b, &s.mesh, ps[k], leaf_rule_sah, NULL);
-        ck_assert_uint_eq(b.nodes_used, 1);
-        ck_assert_uint_eq(b.nodes[0].tri_count, 100);
-        bvh_free(&b);
-    }
+    mesh copies;
+    ck_assert_int_eq(copies_of_one_triangle(&copies, 100), 0);
+    const mesh *meshes[2] = { &s.mesh, &copies };
+    for (int q = 0; q < 2; q++)
+        for (int k = 0; k < 3; k++) {
+            build(&b, meshes[q], ps[k], leaf_rule_sah, NULL);
+            ck_assert_msg(b.nodes_used == 1, "mesh %d, C_trav %g: %u nodes", q, (double)ps[k].c_trav, b.nodes_used);
+            ck_assert_uint_eq(b.nodes[0].tri_count, 100);
+            bvh_free(&b);
+        }
+    mesh_free(&copies);
     scene_free(&s);
 }
 END_TEST

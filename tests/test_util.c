@@ -126,3 +126,12 @@ vec3 expected_centroid(const tri *t)
     return v3(box_centre(t->v0.x, t->v1.x, t->v2.x), box_centre(t->v0.y, t->v1.y, t->v2.y),
               box_centre(t->v0.z, t->v1.z, t->v2.z));
 }
+
+int copies_of_one_triangle(mesh *m, uint32_t n)
+{
+    if (mesh_alloc(m, n) != 0) return -1;
+    for (uint32_t i = 0; i < n; i++)
+        m->tris[i] = (tri){ v3(3.04f, 8.7f, 2.18f), v3(1.29f, 3.43f, 6.74f), v3(8.9f, 2.48f, 1.9f) };
+    mesh_update_centroids(m);
+    return 0;
+}

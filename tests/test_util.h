@@ -35,4 +35,8 @@ void split_halves(bvh *b, const mesh *m, uint32_t max_leaf);
 /* What mesh.centroids[i] must be, written out apart from mesh.c: the centre of the
  * triangle's bounding box, halved in double. */
 vec3 expected_centroid(const tri *t);
+/* n copies of one triangle whose box's area is not a power of two, so that areas
+ * times counts round (unlike identical:N's): (3.04, 8.7, 2.18), (1.29, 3.43, 6.74),
+ * (8.9, 2.48, 1.9), a case a review found. Returns what mesh_alloc returns. */
+int copies_of_one_triangle(mesh *m, uint32_t n);
 #endif

@@ -21,10 +21,18 @@ static inline double sah_cost_of_sum(sah_params p, double sum, double a_parent)
 }
 /* cost = C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P  (MacDonald & Booth 1990; slides 9-11).
  * The areas make A_L/A_P the chance that a ray through the parent hits the left
- * child. a_parent must be > 0; the builder never calls this for a node of zero area. */
+ * child. a_parent must be > 0; the builder never calls this for a node of zero area.
+ * Where both children's boxes are the parent's (identical triangles), both chances
+ * are 1 and the cost is C_trav + C_isect * N exactly, for every cut. Formed as a sum
+ * of rounded products and divided, it came out an ulp apart from cut to cut, so that
+ * rounding chose the cut instead of the balance rule below (100 copies of one
+ * triangle: depth 9, not 7), and with C_trav = 0 it could fall below the leaf cost
+ * C_isect * N and split copies that no ray can tell apart (a review, 2026-12-24). */
 static inline double sah_split_cost(sah_params p, double a_left, uint32_t n_left,
                                     double a_right, uint32_t n_right, double a_parent)
 {
+    if (a_left == a_parent && a_right == a_parent)
+        return (double)p.c_trav + (double)p.c_isect * ((double)n_left + (double)n_right);
     return sah_cost_of_sum(p, a_left * n_left + a_right * n_right, a_parent);
 }
 
