@@ -1,5 +1,6 @@
 /* test_01_median.c - lesson 01: both median builders give valid trees whose hits
  * equal brute force, with small leaves, on every kind of scene. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include "common/brute.h"
@@ -87,18 +88,105 @@ END_TEST
 
 START_TEST(test_select_by_centroid)
 {
-    /* k-th smallest in place, ties broken by index. */
+    /* k-th smallest in place, ties broken by index: on random triangles, and with
+     * every centroid repeated (triangles i and i + 150 the same), where only the
+     * index orders equal centroids. */
     scene s; char err[512];
     ck_assert_int_eq(scene_load("random:301:8", &s, err, sizeof err), 0);
     uint32_t idx[301];
-    for (uint32_t k = 0; k < 301; k += 50) {
-        for (uint32_t i = 0; i < 301; i++) idx[i] = 300 - i;
-        select_by_centroid(idx, &s.mesh, 1, 301, k);
-        float pivot = s.mesh.centroids[idx[k]].y;
-        for (uint32_t i = 0; i < k; i++) ck_assert(s.mesh.centroids[idx[i]].y <= pivot);
-        for (uint32_t i = k + 1; i < 301; i++) ck_assert(s.mesh.centroids[idx[i]].y >= pivot);
+    for (int dup = 0; dup < 2; dup++) {
+        if (dup) {
+            for (uint32_t i = 150; i < 300; i++) s.mesh.tris[i] = s.mesh.tris[i - 150];
+            mesh_update_centroids(&s.mesh);
+        }
+        for (uint32_t k = 0; k < 301; k += 25) {
+            for (uint32_t i = 0; i < 301; i++) idx[i] = 300 - i;
+            select_by_centroid(idx, &s.mesh, 1, 301, k);
+            for (uint32_t i = 0; i < k; i++)
+                ck_assert_msg(centroid_less(&s.mesh, 1, idx[i], idx[k]), "dup %d, k %u: %u before %u", dup, k, idx[i], idx[k]);
+            for (uint32_t i = k + 1; i < 301; i++)
+                ck_assert_msg(centroid_less(&s.mesh, 1, idx[k], idx[i]), "dup %d, k %u: %u after %u", dup, k, idx[i], idx[k]);
+        }
     }
     scene_free(&s);
+}
+END_TEST
+
+/* Each node's triangles: a leaf's range, or its children's together (a split
+ * keeps the left child's triangles first). */
+static void node_range(const bvh *b, uint32_t node, uint32_t *first, uint32_t *count)
+{
+    const bvh_node *n = &b->nodes[node];
+    if (n->tri_count > 0) { *first = n->left_first; *count = n->tri_count; return; }
+    uint32_t f0, c0, f1, c1;
+    node_range(b, n->left_first, &f0, &c0);
+    node_range(b, n->left_first + 1, &f1, &c1);
+    ck_assert_uint_eq(f1, f0 + c0);
+    *first = f0;
+    *count = c0 + c1;
+}
+
+/* The midpoint's cut, written out apart from median.h's median_midpoint: half the
+ * range past lo, or, where the range's width overflows a float, half of each end. */
+static float expected_midpoint(float lo, float hi)
+{
+    float width = hi - lo;
+    return isinf(width) ? lo / 2 + hi / 2 : lo + width / 2;
+}
+
+/* Every interior node splits as the lesson says: on the longest axis of its
+ * centroids' bounds, the midpoint builder at the range's middle (the left child
+ * holds exactly the centroids below it), falling back to the object median when
+ * one side would be empty; the median builder at count / 2, every left centroid
+ * at most every right one. Checked from the finished tree, on scenes of every
+ * kind and on four triangles spread over -3e38..3e38, whose range overflows a float. */
+START_TEST(test_split_rule_at_every_node)
+{
+    static const char *const specs[] = { "random:3000:1", "sphere:2000", "terrain:2000:2", "coplanar:1000:4",
+                                         "identical:100", "huge" };
+    for (size_t q = 0; q < sizeof specs / sizeof *specs; q++) {
+        scene s; char err[512];
+        if (strcmp(specs[q], "huge") != 0) {
+            ck_assert_msg(scene_load(specs[q], &s, err, sizeof err) == 0, "%s", err);
+        } else {
+            static const float xs[4] = { -3e38f, 1e38f, 2e38f, 3e38f };
+            ck_assert_int_eq(mesh_alloc(&s.mesh, 4), 0);
+            for (int i = 0; i < 4; i++)
+                s.mesh.tris[i] = (tri){ v3(xs[i], 0, 0), v3(xs[i], 1, 0), v3(xs[i], 0, 1) };
+            mesh_update_centroids(&s.mesh);
+        }
+        const mesh *m = &s.mesh;
+        for (int mode = 0; mode < 2; mode++) {
+            median_options o = { mode ? SPLIT_MEDIAN : SPLIT_MIDPOINT, 1 };
+            bvh b;
+            ck_assert_int_eq(build_median(&b, m, &o, err, sizeof err), 0);
+            for (uint32_t node = 0; node < b.nodes_used; node++) {
+                if (b.nodes[node].tri_count > 0) continue;
+                uint32_t first, count, lfirst, lcount;
+                node_range(&b, node, &first, &count);
+                node_range(&b, b.nodes[node].left_first, &lfirst, &lcount);
+                aabb cb = aabb_empty();
+                for (uint32_t i = 0; i < count; i++) cb = aabb_grow(cb, m->centroids[b.tri_idx[first + i]]);
+                int axis = aabb_longest_axis(cb);
+                float left_max = -INFINITY, right_min = INFINITY;
+                for (uint32_t i = 0; i < count; i++) {
+                    float c = v3_axis(m->centroids[b.tri_idx[first + i]], axis);
+                    if (i < lcount) left_max = c > left_max ? c : left_max;
+                    else right_min = c < right_min ? c : right_min;
+                }
+                ck_assert_msg(left_max <= right_min, "%s mode %d node %u: left %g > right %g", specs[q], mode, node,
+                              (double)left_max, (double)right_min);
+                float mid = expected_midpoint(v3_axis(cb.min, axis), v3_axis(cb.max, axis));
+                uint32_t below = 0;
+                for (uint32_t i = 0; i < count; i++) below += v3_axis(m->centroids[b.tri_idx[first + i]], axis) < mid;
+                uint32_t want = mode == 0 && below > 0 && below < count ? below : count / 2;
+                ck_assert_msg(lcount == want, "%s mode %d node %u: %u of %u left, not %u", specs[q], mode, node, lcount,
+                              count, want);
+            }
+            bvh_free(&b);
+        }
+        scene_free(&s);
+    }
 }
 END_TEST
 
@@ -198,6 +286,7 @@ int main(void)
     tcase_add_test(tc, test_identical_triangles_still_split);
     tcase_add_test(tc, test_deterministic);
     tcase_add_test(tc, test_select_by_centroid);
+    tcase_add_test(tc, test_split_rule_at_every_node);
     tcase_add_test(tc, test_select_bounded_on_organ_pipe);
     tcase_add_test(tc, test_deep_tree_traced_before_finish);
     tcase_add_test(tc, test_builder_refuses_nan);

@@ -98,8 +98,7 @@ int build_median(bvh *b, const mesh *m, const void *opts, char *err, size_t errl
         uint32_t left = 0;
         if (o->split == SPLIT_MIDPOINT) {
             float lo = v3_axis(cb.min, axis), hi = v3_axis(cb.max, axis);
-            /* Halve the range; in float, lo + (hi - lo) / 2 stays inside [lo, hi]. */
-            left = partition_below(idx, m, axis, lo + 0.5f * (hi - lo), count);
+            left = partition_below(idx, m, axis, median_midpoint(lo, hi), count);
         }
         /* The object median, and the fallback when the midpoint leaves a side empty
          * (all centroids equal, or lo and hi one float apart): half on each side. */

@@ -17,6 +17,17 @@ typedef struct {
 /* Builder for the lesson driver: opts points to a median_options. */
 int build_median(bvh *b, const mesh *m, const void *opts, char *err, size_t errlen);
 
+/* The middle of [lo, hi], the spatial midpoint's cut: lo + (hi - lo) / 2 stays
+ * inside [lo, hi] in float, except where hi - lo overflows (a range wider than
+ * FLT_MAX, centroids near +-3e38): there the halves are added instead, which cannot
+ * overflow. (With inf the cut had left every centroid below it, and the object
+ * median had taken over without a word.) */
+static inline float median_midpoint(float lo, float hi)
+{
+    float extent = hi - lo;
+    return extent <= FLT_MAX ? lo + 0.5f * extent : 0.5f * lo + 0.5f * hi;
+}
+
 /* The order the builders split by: triangle a before b along `axis` when its
  * centroid is smaller; ties go to the lower index, so the result never depends on
  * the order the index array happens to be in. (Lesson 02's naive sweep uses it.) */

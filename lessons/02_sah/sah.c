@@ -5,13 +5,16 @@
  *     cost = C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P.
  * The cost only changes where a centroid crosses the plane, so the candidates are
  * the N-1 cuts between consecutive centroids on each of x, y and z (slide 12). All
- * 3(N-1) are scored at every node, in O(N) per node:
+ * 3(N-1) are scored at every node, in O(N) per node, so the build is O(N log N) for
+ * a tree of logarithmic depth (O(N * depth) in general):
  *   1. sort the triangles by centroid along each axis ONCE, for the root;
  *   2. per node and axis, sweep the bounds right to left (the right child of every
  *      cut) and then left to right (the left child), scoring each cut on the way;
  *   3. split the three sorted lists stably into the children, so no node sorts again.
  * The naive foil (sweep_options.naive) scores each cut by looping over all of the
- * node's triangles instead: O(N^2) per node, and the same tree.
+ * node's triangles instead: O(N^2) per node, and the same tree. (Slide 15's
+ * "naive" is another thing: the median split of lesson 01, which the SAH is
+ * compared with. Here the word names the slow way to score the same cuts.)
  * Lecture: slides 9-12 (the cost), 14 (greedy), 15-17 (SAH against median).
  * The driver is main.c; run `build/02_sah --help`.
  *

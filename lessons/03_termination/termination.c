@@ -5,7 +5,8 @@
  * triangle. The SAH prices both choices on one scale (MacDonald & Booth 1990):
  *     split: C_trav + C_isect * (A_L*N_L + A_R*N_R) / A_P
  *     leaf:  C_isect * N_P
- * and a split is "not worth it" when it costs at least the leaf (slide 13). Making
+ * and a split is "not worth it" when it costs at least the leaf (slide 13, which
+ * states it without C_trav and C_isect: the rule here with C_trav = 0). Making
  * a leaf there is the natural termination criterion: it adapts to the geometry,
  * where a fixed maximum leaf size cannot. Two rules to compare, both plugged into
  * lesson 02's sweep through sweep_options.stop:

@@ -6,9 +6,11 @@
 #include "lessons/02_sah/sah.h"
 
 /* The cost of not splitting a node of n triangles: every ray that reaches it tests
- * all of them. Slide 13 writes it C_isect*N*A, the split's cost being
- * A_L*N_L + A_R*N_R; sah_split.cost is that sum divided by A (plus C_trav), so the
- * leaf cost on the same scale is C_isect*N. */
+ * all of them. Slide 13 states the rule without constants: a split is not worth it
+ * when A_L*N_L + A_R*N_R >= A*N. sah_split.cost is C_trav + C_isect times that sum
+ * divided by A (lesson 02), so the leaf cost on the same scale is C_isect*N. With
+ * C_trav = 0 (`--ctrav 0`) the comparison below is the slide's exactly; the
+ * default C_trav = 1 also asks a split to pay for the two boxes it adds. */
 static inline double sah_leaf_cost(sah_params p, uint32_t n) { return (double)p.c_isect * n; }
 
 /* Slide 13: a split is not worth it when its cost is at least the leaf cost. */
