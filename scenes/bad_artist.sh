@@ -1,7 +1,10 @@
 #!/bin/sh
 # bad_artist.sh - write scenes/bad_artist.tri, lesson 03's default scene (through
 # scenes/bad_artist.scene, which adds a camera). The file is checked in; rerun this
-# only to change the scene:   sh scenes/bad_artist.sh [OUTPUT]
+# only to change the scene:   sh scenes/bad_artist.sh [OUTPUT [SPREAD]]
+# SPREAD (default 0) moves the k-th copy of the poster SPREAD * k along z: with
+# 0.0005, the variant termination.c measures (lessons/03_termination), written to
+# another file: sh scenes/bad_artist.sh out/spread.tri 0.0005
 #
 # A scene as a careless artist might deliver it, y up, about [-1.5, 1.5]^3 around
 # the objects (slide 13: SAH termination "solves the problem of the Bad Artist"):
@@ -20,8 +23,10 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 out=${1:-$here/bad_artist.tri}
+spread=${2:-0}
 
-awk 'function rnd() { seed = (seed * 48271) % 2147483647; return seed / 2147483647 }
+mkdir -p "$(dirname "$out")"
+awk -v spread="$spread" 'function rnd() { seed = (seed * 48271) % 2147483647; return seed / 2147483647 }
 function range(lo, hi) { return lo + (hi - lo) * rnd() }
 function tri(ax, ay, az, bx, by, bz, cx, cy, cz) {
     printf "%.5f %.5f %.5f  %.5f %.5f %.5f  %.5f %.5f %.5f\n", ax, ay, az, bx, by, bz, cx, cy, cz
@@ -51,7 +56,7 @@ BEGIN {
 
     # The poster, pasted 40 times: x in [-1.2, 1.2], y in [-1, 0.8], z = -1.3.
     for (k = 0; k < 40; k++) {
-        z = -1.3
+        z = -1.3 + spread * k
         tri(-1.2, -1, z, 1.2, -1, z, 1.2, 0.8, z)
         tri(-1.2, -1, z, 1.2, 0.8, z, -1.2, 0.8, z)
     }

@@ -112,20 +112,6 @@ START_TEST(test_select_by_centroid)
 }
 END_TEST
 
-/* Each node's triangles: a leaf's range, or its children's together (a split
- * keeps the left child's triangles first). */
-static void node_range(const bvh *b, uint32_t node, uint32_t *first, uint32_t *count)
-{
-    const bvh_node *n = &b->nodes[node];
-    if (n->tri_count > 0) { *first = n->left_first; *count = n->tri_count; return; }
-    uint32_t f0, c0, f1, c1;
-    node_range(b, n->left_first, &f0, &c0);
-    node_range(b, n->left_first + 1, &f1, &c1);
-    ck_assert_uint_eq(f1, f0 + c0);
-    *first = f0;
-    *count = c0 + c1;
-}
-
 /* The midpoint's cut, written out apart from median.h's median_midpoint: half the
  * range past lo, or, where the range's width overflows a float, half of each end. */
 static float expected_midpoint(float lo, float hi)
@@ -163,8 +149,8 @@ START_TEST(test_split_rule_at_every_node)
             for (uint32_t node = 0; node < b.nodes_used; node++) {
                 if (b.nodes[node].tri_count > 0) continue;
                 uint32_t first, count, lfirst, lcount;
-                node_range(&b, node, &first, &count);
-                node_range(&b, b.nodes[node].left_first, &lfirst, &lcount);
+                subtree_range(&b, node, &first, &count);
+                subtree_range(&b, b.nodes[node].left_first, &lfirst, &lcount);
                 aabb cb = aabb_empty();
                 for (uint32_t i = 0; i < count; i++) cb = aabb_grow(cb, m->centroids[b.tri_idx[first + i]]);
                 int axis = aabb_longest_axis(cb);

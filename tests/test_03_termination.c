@@ -216,15 +216,59 @@ START_TEST(test_max_leaf_bounds)
 }
 END_TEST
 
+/* A poster triangle of the bad artist's scene: all three corners at z = -1.3
+ * (scenes/bad_artist.sh; nothing else lies in that plane). */
+static int is_poster(const tri *t) { return t->v0.z == -1.3f && t->v1.z == -1.3f && t->v2.z == -1.3f; }
+
+/* The smallest subtree holding every poster triangle and nothing else: the node
+ * whose range is exactly them, or UINT32_MAX. */
+static uint32_t poster_subtree(const bvh *b, const mesh *m, uint32_t posters)
+{
+    for (uint32_t node = 0; node < b->nodes_used; node++) {
+        uint32_t first, count, in = 0;
+        subtree_range(b, node, &first, &count);
+        if (count != posters) continue;
+        for (uint32_t i = 0; i < count; i++) in += is_poster(&m->tris[b->tri_idx[first + i]]);
+        if (in == posters) return node;
+    }
+    return UINT32_MAX;
+}
+
+/* Interior nodes, and leaves by size (of_size[k]: leaves of k triangles, k < 5). */
+static void count_subtree(const bvh *b, uint32_t node, uint32_t *interior, uint32_t of_size[5])
+{
+    uint32_t n = b->nodes[node].tri_count;
+    if (n > 0) { of_size[n < 5 ? n : 0]++; return; }
+    (*interior)++;
+    count_subtree(b, b->nodes[node].left_first, interior, of_size);
+    count_subtree(b, b->nodes[node].left_first + 1, interior, of_size);
+}
+
 START_TEST(test_bad_artist_poster_is_one_leaf)
 {
-    /* The 80 poster triangles share one box: SAH termination keeps them together. */
+    /* The 80 poster triangles share one box: SAH termination keeps them together,
+     * in one leaf of just them; leaves of at most 4 force them into 32 leaves (16
+     * of 2 and 16 of 3) under 31 interior nodes, as termination.c says. */
     scene s; bvh b; char err[512];
     ck_assert_msg(scene_load(PBVH_ROOT "/scenes/bad_artist.scene", &s, err, sizeof err) == 0, "%s", err);
+    uint32_t posters = 0;
+    for (uint32_t i = 0; i < s.mesh.count; i++) posters += is_poster(&s.mesh.tris[i]);
+    ck_assert_uint_eq(posters, 80);
     build(&b, &s.mesh, SAH_DEFAULT, leaf_rule_sah, NULL);
     bvh_metrics mt = bvh_compute_metrics(&b, SAH_DEFAULT);
     ck_assert_uint_eq(mt.max_leaf, 80);
     ck_assert_uint_eq(mt.leaf_hist[16], 1);
+    uint32_t node = poster_subtree(&b, &s.mesh, posters);
+    ck_assert_msg(node != UINT32_MAX && b.nodes[node].tri_count == 80, "the posters are not one leaf");
+    bvh_free(&b);
+    build(&b, &s.mesh, SAH_DEFAULT, leaf_rule_max_leaf, &four);
+    node = poster_subtree(&b, &s.mesh, posters);
+    ck_assert_msg(node != UINT32_MAX, "no subtree holds just the posters");
+    uint32_t interior = 0, of_size[5] = { 0 };
+    count_subtree(&b, node, &interior, of_size);
+    ck_assert_uint_eq(interior, 31);
+    ck_assert_msg(of_size[2] == 16 && of_size[3] == 16 && of_size[0] + of_size[1] + of_size[4] == 0,
+                  "leaves of 1-4: %u %u %u %u, other %u", of_size[1], of_size[2], of_size[3], of_size[4], of_size[0]);
     bvh_free(&b);
     scene_free(&s);
 }

@@ -135,3 +135,15 @@ int copies_of_one_triangle(mesh *m, uint32_t n)
     mesh_update_centroids(m);
     return 0;
 }
+
+void subtree_range(const bvh *b, uint32_t node, uint32_t *first, uint32_t *count)
+{
+    const bvh_node *n = &b->nodes[node];
+    if (n->tri_count > 0) { *first = n->left_first; *count = n->tri_count; return; }
+    uint32_t f0, c0, f1, c1;
+    subtree_range(b, n->left_first, &f0, &c0);
+    subtree_range(b, n->left_first + 1, &f1, &c1);
+    ck_assert_uint_eq(f1, f0 + c0);
+    *first = f0;
+    *count = c0 + c1;
+}

@@ -39,4 +39,8 @@ vec3 expected_centroid(const tri *t);
  * times counts round (unlike identical:N's): (3.04, 8.7, 2.18), (1.29, 3.43, 6.74),
  * (8.9, 2.48, 1.9), a case a review found. Returns what mesh_alloc returns. */
 int copies_of_one_triangle(mesh *m, uint32_t n);
+/* The triangles under a node, tri_idx[*first .. *first + *count - 1]: a leaf's
+ * range, or its children's together (a split keeps the left child's triangles
+ * first; checked). */
+void subtree_range(const bvh *b, uint32_t node, uint32_t *first, uint32_t *count);
 #endif

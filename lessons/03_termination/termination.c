@@ -21,11 +21,13 @@
  * all with that box, which every ray through the poster tests on top of the same
  * 80 triangles.
  * What the SAH does not see: a ray stops at its first hit. Move the 40 copies
- * 0.0005 apart in z and the forced subtree becomes a stack of thin slabs in depth
- * order; nearest-first traversal then skips the slabs behind the first hit, and
- * leaves of at most 4 rendered that scene faster than SAH termination (measured
- * 2.0 against 1.2 Mrays/s) at nearly the same SAH cost (2.18 against 2.16). The
- * cost model prices rays that pass through everything.
+ * 0.0005 apart in z (`sh scenes/bad_artist.sh out/spread.tri 0.0005`, seen through
+ * a copy of bad_artist.scene that names that mesh) and the forced subtree becomes a
+ * stack of thin slabs in depth order; nearest-first traversal then skips the slabs
+ * behind the first hit, and leaves of at most 4 rendered that scene faster than SAH
+ * termination (3.33 against 2.10 Mrays/s, a run of 2026-12-24) at nearly the same
+ * SAH cost (2.180 against 2.160). The cost model prices rays that pass through
+ * everything.
  * A node of zero area (a point or a segment) reports a split costing
  * C_trav + C_isect*N (lesson 02, "Zero area"): never worth it, so SAH termination
  * makes it a leaf, and nothing divides by its area.
