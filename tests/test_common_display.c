@@ -577,7 +577,18 @@ START_TEST(test_plot_files_and_flat_ranges)
     snprintf(path, sizeof path, "%s.gp", base);
     gp = read_text(path);
     ck_assert_ptr_nonnull(strstr(gp, "set xrange [-1:1]\n"));
-    ck_assert_ptr_nonnull(strstr(gp, "set yrange [9.09090909:11]\n"));
+    ck_assert_ptr_nonnull(strstr(gp, "set yrange [1:100]\n"));     /* a flat log axis: its decades */
+    plot l;
+    plot_init(&l, "t", "x", "y");
+    l.logy = 1;
+    plot_series *e = plot_add_series(&l, "e");
+    plot_add_point(e, 1.0, 0.308, "");
+    plot_add_point(e, 2.0, 0.308, "");
+    strcat(base, "l");
+    plot_write(&l, base);
+    snprintf(path, sizeof path, "%s.gp", base);
+    gp = read_text(path);
+    ck_assert_msg(strstr(gp, "set yrange [0.1:1]\n") != NULL, "%s", gp);
     /* An inf (an SAH ratio over a best of 0) is dropped from the picture by gnuplot,
      * so the finite points alone decide whether the range is flat. */
     plot r;
