@@ -28,7 +28,7 @@ FPFLAGS := -ffp-contract=off
 # And every float operation rounds to float: a compiler that keeps floats in x87
 # registers (32-bit x86, FLT_EVAL_METHOD 2) rounds them twice, which common/vec.h
 # refuses to build on. There SSE2 arithmetic is asked for instead.
-FLT_EVAL := $(strip $(shell printf '__FLT_EVAL_METHOD__\n' | $(CC) $(CFLAGS) -std=c99 -E -P - 2>/dev/null))
+FLT_EVAL := $(lastword $(shell printf '__FLT_EVAL_METHOD__\n' | $(CC) $(CFLAGS) -std=c99 -E -P - 2>/dev/null))
 ifeq ($(FLT_EVAL),2)
 FPFLAGS += -msse2 -mfpmath=sse
 endif
@@ -140,7 +140,7 @@ test: $(SELECTED_TESTS) $(BENCH_CHECKED)
 	    echo "== $$t"; CK_VERBOSITY=$${CK_VERBOSITY:-verbose} ./$$t || fail=1; \
 	done; \
 	if [ -z "$(LESSON)" ]; then echo "== tests/test_ci_scripts.sh"; sh tests/test_ci_scripts.sh || fail=1; \
-	    echo "== tests/test_build_guards.sh"; CC="$(CC)" FPFLAGS="$(FPFLAGS)" sh tests/test_build_guards.sh || fail=1; fi; \
+	    echo "== tests/test_build_guards.sh"; CC="$(CC)" FPFLAGS="$(FPFLAGS)" CFLAGS="$(CFLAGS)" sh tests/test_build_guards.sh || fail=1; fi; \
 	if [ -n "$(BENCH_CHECKED)" ]; then echo "== tests/test_bench_04.sh"; sh tests/test_bench_04.sh $(BENCH_CHECKED) || fail=1; fi; \
 	exit $$fail
 

@@ -40,9 +40,10 @@ static void put_quoted(FILE *f, const char *s)
 
 /* All points on one value of an axis (one builder, or builders that agree) give
  * gnuplot an empty range, which it widens itself with a warning on stderr: widen it
- * here instead, by 5% (or by 1 around 0). On a log axis, to the decades around the
- * value: within a factor of 1.1 there was no tick to label (one K of lesson 04, a
- * build time of 0.31 ms, drew an axis without numbers). Points that are not finite
+ * here instead, by 5% (or by 1 around 0). On a log axis, to a factor of sqrt(10)
+ * either side, which holds one power of ten to label and keeps the point inside:
+ * within a factor of 1.1 there was no tick (one K of lesson 04, a build time of
+ * 0.31 ms, drew an axis without numbers). Points that are not finite
  * (an SAH ratio of inf) are left out, as gnuplot leaves them out of the picture. */
 static void fix_flat_range(FILE *f, const plot *p, int axis, int log)
 {
@@ -60,9 +61,8 @@ static void fix_flat_range(FILE *f, const plot *p, int axis, int log)
     double a = lo - (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
     double b = lo + (lo != 0 ? 0.05 * (lo < 0 ? -lo : lo) : 1.0);
     if (log) {
-        a = pow(10.0, floor(log10(lo)));
-        b = pow(10.0, ceil(log10(lo)));
-        if (a == b) { a /= 10.0; b *= 10.0; }               /* lo is a power of ten */
+        a = lo / sqrt(10.0);
+        b = lo * sqrt(10.0);
     }
     fprintf(f, "set %crange [%.9g:%.9g]\n", axis ? 'y' : 'x', a, b);
 }

@@ -15,8 +15,12 @@
 #if !defined(FLT_EVAL_METHOD) || (FLT_EVAL_METHOD != 0 && FLT_EVAL_METHOD != 16)
 #error "float arithmetic must round to float at every operation (FLT_EVAL_METHOD 0): on 32-bit x86 add -msse2 -mfpmath=sse to CFLAGS"
 #endif
-#ifdef __FAST_MATH__
-#error "-ffast-math breaks the NaN handling and the error bounds of the ray tests: build without it"
+/* -ffast-math and the parts of it that gcc and clang name in macros of their own:
+ * finite math only (NaN and inf assumed away: NaN coordinates then loaded), and
+ * reassociation, reciprocals and signed zeros (the slab test's -0 and the bounds). */
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__) || \
+    defined(__ASSOCIATIVE_MATH__) || defined(__RECIPROCAL_MATH__) || defined(__NO_SIGNED_ZEROS__)
+#error "-ffast-math (or -ffinite-math-only, -funsafe-math-optimizations, -fno-signed-zeros) breaks the NaN handling and the error bounds of the ray tests: build without it"
 #endif
 
 typedef struct { float x, y, z; } vec3;

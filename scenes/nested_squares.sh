@@ -1,7 +1,7 @@
 #!/bin/sh
 # nested_squares.sh - write N triangles (default 2000) whose bounding boxes are squares
 # nested around the origin, in the plane z = 0, as a .tri file (default
-# out/nested_squares.tri):   sh scenes/nested_squares.sh [OUTPUT [N]]
+# out/nested_squares.tri in the repository):   sh scenes/nested_squares.sh [OUTPUT [N]]
 #
 # Every triangle has the same box centre, so no centroid plane separates any two of
 # them; lesson 04 then bins the boxes' lower corners (binning.h). Triangle i spans
@@ -9,7 +9,8 @@
 # (7919 is prime, so N must not be a multiple of it), pointing up for odd i and down
 # for even i. The same triangles as make_nested_squares in tests/test_04_binning.c.
 set -eu
-out=${1:-out/nested_squares.tri}
+here=$(cd "$(dirname "$0")" && pwd)
+out=${1:-$here/../out/nested_squares.tri}
 n=${2:-2000}
 mkdir -p "$(dirname "$out")"
 awk -v n="$n" 'BEGIN {

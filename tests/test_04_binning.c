@@ -303,7 +303,9 @@ static void binned_and_sweep_sah(const mesh *m, int k, int adaptive, double *bin
 }
 
 /* n triangles whose centroids lie at distinct integers on every axis (three
- * random permutations of 0..n-1), of random small shapes. With K >= n bins the bin
+ * random permutations of 0..n-1), of random small shapes. The centroid is the box
+ * centre (mesh.c), so each triangle's box is made [c - h, c + h] exactly, with h a
+ * multiple of 1/8 (c +- h exact in float), and its third corner inside. With K >= n bins the bin
  * width of a node is at most (n-1)/K < 1, so two neighbouring centroids are always
  * in different bins and every plane the sweep tries, the bins try too. (K at least
  * the number of centroids is not enough in general: two centroids closer than a bin
@@ -324,14 +326,17 @@ static void make_grid_centroids(mesh *m, uint32_t n, uint64_t seed)
     }
     for (uint32_t i = 0; i < n; i++) {
         vec3 c = v3((float)perm[0][i], (float)perm[1][i], (float)perm[2][i]);
-        float z1 = rng_range(&r, -2, 2), y1 = rng_range(&r, -2, 2), x1 = rng_range(&r, -2, 2);
-        float z2 = rng_range(&r, -2, 2), y2 = rng_range(&r, -2, 2), x2 = rng_range(&r, -2, 2);
-        vec3 d1 = v3(x1, y1, z1), d2 = v3(x2, y2, z2);
-        m->tris[i].v0 = v3_add(c, d1);
-        m->tris[i].v1 = v3_add(c, d2);
-        m->tris[i].v2 = v3_sub(c, v3_add(d1, d2));
+        float hz = (float)(1 + rng_u32(&r) % 15) / 8, hy = (float)(1 + rng_u32(&r) % 15) / 8;
+        float hx = (float)(1 + rng_u32(&r) % 15) / 8;
+        float uz = rng_range(&r, -hz, hz), uy = rng_range(&r, -hy, hy), ux = rng_range(&r, -hx, hx);
+        m->tris[i].v0 = v3(c.x - hx, c.y - hy, c.z - hz);
+        m->tris[i].v1 = v3(c.x + hx, c.y + hy, c.z + hz);
+        m->tris[i].v2 = v3(c.x + ux, c.y + uy, c.z + uz);
     }
     mesh_update_centroids(m);
+    for (uint32_t i = 0; i < n; i++)        /* the premise above */
+        ck_assert(m->centroids[i].x == (float)perm[0][i] && m->centroids[i].y == (float)perm[1][i] &&
+                  m->centroids[i].z == (float)perm[2][i]);
     for (int a = 0; a < 3; a++) free(perm[a]);
 }
 

@@ -87,7 +87,7 @@ printf 'v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n' > "$tmp/nan.obj"
 run "$tmp/nan.obj"
 check "a NaN coordinate: exit status 2" 2 "$rc"
 check "a NaN coordinate: named with its file and line" 1 \
-    "$(printf '%s\n' "$out" | grep -c "$tmp/nan.obj:3: coordinate 'nan' is not a finite float")"
+    "$(printf '%s\n' "$out" | grep -cF "$tmp/nan.obj:3: coordinate 'nan' is not a finite float")"
 check "no scene measured: every speed and SAH verdict says so" 4 \
     "$(printf '%s\n' "$out" | grep -c ' - (no scene measured)$')"
 

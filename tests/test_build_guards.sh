@@ -35,10 +35,21 @@ refused() { # NAME MESSAGE FLAGS...
     fi
 }
 
-# FPFLAGS: the Makefile's (with -msse2 -mfpmath=sse added where $CC keeps floats in
-# x87 registers); -ffp-contract=off when run by hand.
-accepted "the build's own flags" -O2 ${FPFLAGS:--ffp-contract=off}
-refused "-ffast-math" "-ffast-math breaks the NaN handling" -O2 -ffast-math
+# FPFLAGS and CFLAGS: the Makefile's, in the order its compiles give them (FPFLAGS
+# with -msse2 -mfpmath=sse where $CC and CFLAGS keep floats in x87 registers);
+# -ffp-contract=off and -O2 when run by hand.
+accepted "the build's own flags" ${FPFLAGS:--ffp-contract=off} ${CFLAGS:--O2}
+refused "-ffast-math" "-ffast-math (or" -O2 -ffast-math
+refused "-ffinite-math-only" "breaks the NaN handling" -O2 -ffinite-math-only
+# These two are refused through macros that gcc defines for them (clang 14 defines
+# none): asked only of a compiler that names them.
+for opt in -funsafe-math-optimizations:__ASSOCIATIVE_MATH__ -fno-signed-zeros:__NO_SIGNED_ZEROS__; do
+    if echo | $cc -dM -E "${opt%%:*}" - 2>/dev/null | grep -q "${opt#*:}"; then
+        refused "${opt%%:*}" "breaks the NaN handling" -O2 "${opt%%:*}"
+    else
+        echo "test_build_guards: $cc names no macro for ${opt%%:*}: not asked"
+    fi
+done
 # A wider evaluation told to the compiler's own macro: gcc and clang alike, on any
 # processor (float.h defines FLT_EVAL_METHOD from it).
 refused "FLT_EVAL_METHOD 2, by its macro" "FLT_EVAL_METHOD 0" -O2 -U__FLT_EVAL_METHOD__ -D__FLT_EVAL_METHOD__=2

@@ -537,6 +537,18 @@ START_TEST(test_camera_reaches_the_far_walls_near_flt_max)
 }
 END_TEST
 
+/* The y range a flat log axis gets around v: a factor of 10 wide, v inside it, and
+ * one power of ten inside it for gnuplot to label. */
+static void check_log_range(const char *gp, double v)
+{
+    const char *r = strstr(gp, "set yrange [");
+    ck_assert_ptr_nonnull(r);
+    double a = 0, b = 0;
+    ck_assert_int_eq(sscanf(r, "set yrange [%lf:%lf]", &a, &b), 2);
+    ck_assert_msg(a < v && v < b && fabs(b / a - 10.0) < 1e-6, "[%g:%g] around %g", a, b, v);
+    ck_assert_msg(floor(log10(b)) - floor(log10(a)) == 1.0, "[%g:%g]: no power of ten inside", a, b);
+}
+
 START_TEST(test_plot_files_and_flat_ranges)
 {
     char base[1100];
@@ -560,7 +572,7 @@ START_TEST(test_plot_files_and_flat_ranges)
     const char *gp = read_text(path);
     ck_assert_ptr_nonnull(strstr(gp, "set yrange [1.9:2.1]\n"));
     ck_assert_ptr_null(strstr(gp, "set xrange"));
-    /* Spread on both axes: no range set; a flat log axis widens by a factor. */
+    /* Spread on both axes: no range set. */
     plot_add_point(b, 7.0, 3.0, NULL);
     p.logx = 1;
     strcat(base, "2");
@@ -577,7 +589,7 @@ START_TEST(test_plot_files_and_flat_ranges)
     snprintf(path, sizeof path, "%s.gp", base);
     gp = read_text(path);
     ck_assert_ptr_nonnull(strstr(gp, "set xrange [-1:1]\n"));
-    ck_assert_ptr_nonnull(strstr(gp, "set yrange [1:100]\n"));     /* a flat log axis: its decades */
+    check_log_range(gp, 10.0);            /* a flat log axis: sqrt(10) either side */
     plot l;
     plot_init(&l, "t", "x", "y");
     l.logy = 1;
@@ -588,7 +600,7 @@ START_TEST(test_plot_files_and_flat_ranges)
     plot_write(&l, base);
     snprintf(path, sizeof path, "%s.gp", base);
     gp = read_text(path);
-    ck_assert_msg(strstr(gp, "set yrange [0.1:1]\n") != NULL, "%s", gp);
+    check_log_range(gp, 0.308);
     /* An inf (an SAH ratio over a best of 0) is dropped from the picture by gnuplot,
      * so the finite points alone decide whether the range is flat. */
     plot r;

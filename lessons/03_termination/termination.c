@@ -21,8 +21,9 @@
  * all with that box, which every ray through the poster tests on top of the same
  * 80 triangles.
  * What the SAH does not see: a ray stops at its first hit. Move the 40 copies
- * 0.0005 apart in z (`sh scenes/bad_artist.sh out/spread.tri 0.0005`, seen through
- * a copy of bad_artist.scene that names that mesh) and the forced subtree becomes a
+ * 0.0005 apart in z (`sh scenes/bad_artist.sh out/spread.tri 0.0005; sed
+ * s/bad_artist.tri/spread.tri/ scenes/bad_artist.scene > out/spread.scene`, then
+ * `build/03_termination out/spread.scene`) and the forced subtree becomes a
  * stack of thin slabs in depth order; nearest-first traversal then skips the slabs
  * behind the first hit, and leaves of at most 4 rendered that scene faster than SAH
  * termination (3.33 against 2.10 Mrays/s, a run of 2026-12-24) at nearly the same

@@ -78,6 +78,7 @@ static void sweep_bins(const bin_set *bins, const int *occ, int m, int a, binned
  * with words = 1 for K <= 64, so that those pay nothing for the wider masks.
  * Above 64 bins the occupied ones were found by scanning all K counts: with 256
  * bins at every node the bunny built in 41 ms, and with these masks in 26. */
+typedef char bins_max_is_whole_words[BINS_MAX % 64 == 0 ? 1 : -1];
 #if defined(__GNUC__)
 #define FILL_INLINE static inline __attribute__((always_inline))
 #else
