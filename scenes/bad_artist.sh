@@ -24,6 +24,9 @@ set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 out=${1:-$here/bad_artist.tri}
 spread=${2:-0}
+case ${spread#-} in
+    ''|*[!0-9.]*|*.*.*|.) echo "bad_artist.sh: SPREAD must be a number such as 0.0005, not '$spread'" >&2; exit 2 ;;
+esac
 
 mkdir -p "$(dirname "$out")"
 awk -v spread="$spread" 'function rnd() { seed = (seed * 48271) % 2147483647; return seed / 2147483647 }

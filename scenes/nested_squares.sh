@@ -12,6 +12,12 @@ set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 out=${1:-$here/../out/nested_squares.tri}
 n=${2:-2000}
+case $n in
+    ''|*[!0-9]*|0) echo "nested_squares.sh: N must be a positive whole number, not '$n'" >&2; exit 2 ;;
+esac
+if [ $((n % 7919)) -eq 0 ]; then
+    echo "nested_squares.sh: N must not be a multiple of 7919 (the sizes would repeat): $n" >&2; exit 2
+fi
 mkdir -p "$(dirname "$out")"
 awk -v n="$n" 'BEGIN {
     print "# nested_squares.tri - written by scenes/nested_squares.sh: " n " triangles, one box centre"
