@@ -13,7 +13,7 @@
  * either rather than trace wrong pictures without a word. (16, from half-precision
  * extensions in GNU modes, evaluates float as float, as 0 does.) */
 #if !defined(FLT_EVAL_METHOD) || (FLT_EVAL_METHOD != 0 && FLT_EVAL_METHOD != 16)
-#error "float arithmetic must round to float at every operation (FLT_EVAL_METHOD 0): on 32-bit x86 add -msse2 -mfpmath=sse to CFLAGS"
+#error "float arithmetic must round to float at every operation (FLT_EVAL_METHOD 0): the Makefile asks for -msse2 -mfpmath=sse where the compiler defaults to x87, so CFLAGS must not ask for x87; outside the Makefile, add those two flags"
 #endif
 /* -ffast-math and the parts of it that gcc and clang name in macros of their own:
  * finite math only (NaN and inf assumed away: NaN coordinates then loaded), and
